@@ -1,0 +1,15 @@
+"""Worlds that demonstrations happen in: each a :class:`Domain` table, and each a Gymnasium env."""
+from .base import Domain
+from .tabletop import TABLETOP
+
+
+def register_envs() -> None:
+    """Register ``optseg/Tabletop-v0`` with Gymnasium (idempotent; also run through the plugin entry point)."""
+    import gymnasium
+
+    if "optseg/Tabletop-v0" not in gymnasium.registry:
+        gymnasium.register(id="optseg/Tabletop-v0", entry_point="optseg.domains.env:DomainEnv",
+                           kwargs={"domain": "tabletop"}, max_episode_steps=100)
+
+
+__all__ = ["Domain", "TABLETOP", "register_envs"]

@@ -1,0 +1,67 @@
+"""Figures of the reproduction, each a PNG written atomically."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..domains.tabletop import HIGH_LEVEL_CODES  # noqa: E402
+from ..fileio import atomic_path  # noqa: E402
+
+
+def _save(fig, path) -> None:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def fig2_segmentation(results, action_ids, path) -> None:
+    """Fig. 2: per test subject, one row per model with the primitive numbers, the model's boundaries (red
+    bars) and, at the bottom, the gold high-level segments."""
+    subjects = list(dict.fromkeys(r.subject for r in results))
+    models = list(dict.fromkeys(r.model for r in results))
+    fig, axes = plt.subplots(1, len(subjects), figsize=(7.5 * len(subjects), 0.34 * len(models) + 1.6), squeeze=False)
+    for ax, subject in zip(axes[0], subjects):
+        rows = [r for r in results if r.subject == subject]
+        n = len(rows[0].actions)
+        for y, r in enumerate(reversed(rows), start=1):
+            color = "black" if r.score.f1 < 1 else "darkgreen"
+            for k, code in enumerate(r.actions):
+                ax.text(k, y, str(action_ids[code]), ha="center", va="center", fontsize=8, color=color)
+            for k in np.flatnonzero(r.predicted):
+                ax.plot([k + 0.5, k + 0.5], [y - 0.4, y + 0.4], color="crimson", lw=2)
+            ax.text(n - 0.2, y, f"F1 {r.score.f1:.2f}", va="center", fontsize=7, color="dimgray")
+        gold = rows[0]
+        starts = np.concatenate([[0], np.flatnonzero(gold.gold) + 1])
+        ends = np.concatenate([starts[1:], [n]])
+        for a, b in zip(starts, ends):
+            ax.annotate("", xy=(a - 0.4, 0), xytext=(b - 0.6, 0), arrowprops={"arrowstyle": "-", "lw": 3,
+                        "color": "steelblue"})
+            ax.text((a + b - 1) / 2, -0.5, HIGH_LEVEL_CODES.get(gold.labels[a], gold.labels[a]),
+                    ha="center", fontsize=8, color="steelblue")
+        ax.set_yticks(range(1, len(rows) + 1), [r.model for r in reversed(rows)], fontsize=7)
+        ax.set_xticks([])
+        ax.set_xlim(-0.8, n + 1.2)
+        ax.set_ylim(-1, len(rows) + 0.8)
+        ax.set_title(f"test subject {subject}: model boundaries (red) vs gold segments (blue)", fontsize=9)
+        for side in ("top", "right", "bottom"):
+            ax.spines[side].set_visible(False)
+    _save(fig, path)
+
+
+def pooling_plot(curve, path) -> None:
+    """Boundary F1 against the number of participants pooled, with its 95% interval."""
+    k = np.array([c["participants"] for c in curve])
+    mean = np.array([c["mean_f1"] for c in curve])
+    lo, hi = np.array([c["ci95"] for c in curve]).T
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    ax.fill_between(k, lo, hi, alpha=0.25, color="steelblue", label="95% interval over random subsets")
+    ax.plot(k, mean, "o-", color="steelblue", ms=3, label="mean")
+    ax.set_xlabel("participants pooled into the model")
+    ax.set_ylabel("boundary F1 on the test subjects")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    _save(fig, path)

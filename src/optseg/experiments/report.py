@@ -1,0 +1,86 @@
+"""One self-contained HTML page (figures embedded) that shows a reproduction without opening another file."""
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from ..fileio import write_text
+
+PAPER_TABLE_IV = {"MDP": {"0.3": 42.0168, "0.5": 38.9105, "0.8": 34.2466, "avg": 38.3913},
+                  "SMDP-human": {"0.3": 12.6743, "0.5": 12.7877, "0.8": 13.2275, "avg": 12.8964}}
+PAPER_OPTION_COUNTS = {"Stack": 6, "Destroy": 6, "Exchange": 12, "Button": 12}
+
+STYLE = """body{font:15px/1.5 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+table{border-collapse:collapse;margin:.8em 0}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}
+th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}img{max-width:100%;border:1px solid #eee}
+.note{color:#555;font-size:.92em}code{background:#f5f5f5;padding:0 .2em}"""
+
+
+def figure(out: Path, name: str, caption: str) -> str:
+    path = out / name
+    if not path.exists():
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return (f'<figure><img alt="{html.escape(caption)}" data-file="{name}" src="data:image/png;base64,{data}">'
+            f"<figcaption class=note>{html.escape(caption)}</figcaption></figure>")
+
+
+def table(header, rows) -> str:
+    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{_cell(v)}</td>" for v in row) + "</tr>" for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return html.escape(str(value))
+
+
+def _data_section(out, results) -> str:
+    d = results["data"]
+    p = d["per_participant"]
+    return ("<h2>1. Demonstrations</h2>"
+            f"<p>{d['participants']} participants demonstrated {d['training_primitives']} primitives "
+            f"(paper: 18 people, 3,772). Per person: mean {p['mean']:.1f}, SD {p['sd']:.2f}, min {p['min']}, "
+            f"max {p['max']} (paper: 210, 34.75, 160, 262). NonMotion rows: {100 * d['non_motion_fraction']:.1f}%. "
+            f"Test subjects {', '.join(d['test_subjects'])}: {d['test_primitives']} primitives.</p>")
+
+
+def _segmentation_section(out, results) -> str:
+    s = results["segmentation"]
+    agg = s["aggregate"]
+    ind = s["individual"]
+    rows = [["aggregate (all participants)", agg["threshold"], *agg["boundary_f1"]]]
+    rows += [[m, t, *f] for m, t, f in zip(ind["models"], ind["threshold"], ind["boundary_f1"])]
+    return ("<h2>2. Human-like action segmentation (Fig. 2)</h2>"
+            "<p>T<sub>ij</sub> = count(i→j)/count(i→·) within sessions; threshold = mean over actions of "
+            "max<sub>j</sub> T<sub>ij</sub>; a boundary wherever T<sub>ij</sub> &lt; threshold. "
+            f"The aggregate model scores boundary F1 {', '.join(f'{v:.3f}' for v in agg['boundary_f1'])} on the "
+            f"test subjects; {ind['exact_count']} of {len(ind['models'])} individual models segment both exactly. "
+            "The paper reports that the aggregate model segments both exactly and individual models miss "
+            "boundaries.</p>"
+            + figure(out, "fig2_segmentation.png", "Fig. 2 reproduced: each model's boundaries on both test subjects")
+            + figure(out, "pooling_curve.png", "Boundary F1 against the number of participants pooled (mean and 95% interval)")
+            + table(["model", "threshold", *[f"F1 {x}" for x in s["subjects"]]], rows))
+
+
+SECTIONS = [_data_section, _segmentation_section]
+
+
+def write_report(out, results) -> None:
+    out = Path(out)
+    parts = [section(out, results) for section in SECTIONS]
+    cfg = results["config"]
+    env = results["environment"]
+    footer = (f"<h2>Run</h2><p class=note>optseg {results['optseg_version']}, Python {env['python']}, NumPy "
+              f"{env['numpy']}, {html.escape(env['platform'])}. Config: {html.escape(str(cfg))}. "
+              f"Run time {results.get('runtime_s', 0):.1f} s.</p>")
+    page = (f"<!doctype html><html><head><meta charset=utf-8><title>optseg reproduction</title><style>{STYLE}</style>"
+            "</head><body><h1>Human-like action segmentation for option learning — reproduction</h1>"
+            "<p class=note>Shim &amp; Thomaz, <i>Human-like Action Segmentation for Option Learning</i>, "
+            "reproduced by optseg. Demonstrations → transition model → boundaries → options → Q-learning.</p>"
+            + "".join(parts) + footer + "</body></html>")
+    write_text(out / "report.html", page)

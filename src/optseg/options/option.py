@@ -1,0 +1,126 @@
+"""Options as the (initiation, policy, termination) triple, and their versioned JSON file format.
+
+Two kinds exist.  A :class:`SequenceOption` comes from a demonstrated segment: it starts in one state and
+plays its primitives open loop, so the action depends on the position in the sequence, not only on the
+state — a *semi-Markov* option.  A :class:`PolicyOption` is closed loop (Markov): a state → action map that
+runs until its subgoal is reached or the agent leaves the initiation set (the bottleneck baseline's kind).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..domains import Domain
+from ..errors import InputError
+from ..fileio import write_json
+
+FORMAT = "optseg-options"
+VERSION = 1
+
+
+@dataclass(frozen=True)
+class SequenceOption:
+    """Open-loop, semi-Markov option: ``actions`` (codes) played in order from ``initial_state``."""
+
+    initial_state: int
+    actions: tuple[int, ...]
+    termination_state: int
+    label: str = "other"
+    support: int = 1
+
+    def initiation(self, state: int) -> bool:
+        return state == self.initial_state
+
+    def policy(self, state: int, position: int) -> int:
+        return self.actions[position]
+
+    def termination(self, state: int, position: int) -> bool:
+        return position >= len(self.actions)
+
+
+@dataclass(frozen=True)
+class PolicyOption:
+    """Closed-loop, Markov option: ``policy_map[s]`` in the initiation set, ending at ``subgoal`` or outside it."""
+
+    initiation_set: np.ndarray   # bool per state
+    policy_map: np.ndarray       # action code per state (meaningful inside the initiation set)
+    subgoal: int
+    label: str = "bottleneck"
+
+    def initiation(self, state: int) -> bool:
+        return bool(self.initiation_set[state]) and state != self.subgoal
+
+    def policy(self, state: int, position: int = 0) -> int:
+        return int(self.policy_map[state])
+
+    def termination(self, state: int, position: int = 0) -> bool:
+        return state == self.subgoal or not bool(self.initiation_set[state])
+
+
+def options_to_json(options, domain: Domain) -> dict:
+    """The documented file format: states by name, actions by their Table I numbers."""
+    states, ids = domain.state_names, domain.action_ids
+    items = []
+    for o in options:
+        if isinstance(o, SequenceOption):
+            items.append({"kind": "sequence", "label": o.label, "support": o.support,
+                          "initial_state": states[o.initial_state], "actions": [ids[a] for a in o.actions],
+                          "termination_state": states[o.termination_state]})
+        else:
+            members = np.flatnonzero(o.initiation_set)
+            items.append({"kind": "policy", "label": o.label, "subgoal": states[o.subgoal],
+                          "initiation_set": [states[s] for s in members],
+                          "policy": {states[s]: ids[o.policy_map[s]] for s in members}})
+    return {"format": FORMAT, "version": VERSION, "domain": domain.name, "options": items}
+
+
+def save_options(options, domain: Domain, path) -> None:
+    write_json(path, options_to_json(options, domain))
+
+
+def load_options(path, domain: Domain) -> list:
+    """Read an options file written by :func:`save_options` (or by hand in the same format)."""
+    try:
+        data = json.loads(open(path, encoding="utf-8").read())
+    except OSError as err:
+        raise InputError(f"cannot read the file: {err}", path) from None
+    except json.JSONDecodeError as err:
+        raise InputError(f"not valid JSON ({err.msg}, line {err.lineno})", path) from None
+    return options_from_json(data, domain, path)
+
+
+def options_from_json(data, domain: Domain, path="<options>") -> list:
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise InputError(f"not an options file (expected \"format\": \"{FORMAT}\")", path)
+    if data.get("version") != VERSION:
+        raise InputError(f"unsupported options version {data.get('version')!r} (this optseg reads {VERSION})", path)
+    if data.get("domain", domain.name) != domain.name:
+        raise InputError(f"options are for domain {data['domain']!r}, not {domain.name!r}", path)
+    options = []
+    for row, item in enumerate(data.get("options", []), start=1):
+        try:
+            options.append(_option_from_item(item, domain))
+        except (KeyError, TypeError, ValueError) as err:
+            raise InputError(f"bad option: {err}", path, row, "options") from None
+    return options
+
+
+def _option_from_item(item: dict, domain: Domain):
+    state, action = domain.state_code, domain.action_code
+    if item["kind"] == "sequence":
+        actions = tuple(action(a) for a in item["actions"])
+        if not actions or max(actions) >= domain.n_primitives:
+            raise ValueError("a sequence option needs one or more primitive actions")
+        return SequenceOption(state(item["initial_state"]), actions, state(item["termination_state"]),
+                              item.get("label", "other"), int(item.get("support", 1)))
+    if item["kind"] == "policy":
+        members = np.zeros(domain.n_states, dtype=bool)
+        policy = np.zeros(domain.n_states, dtype=np.int32)
+        for name in item["initiation_set"]:
+            members[state(name)] = True
+        for name, a in item["policy"].items():
+            policy[state(name)] = action(a)
+        return PolicyOption(members, policy, state(item["subgoal"]), item.get("label", "bottleneck"))
+    raise ValueError(f"unknown kind {item['kind']!r}")

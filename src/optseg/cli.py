@@ -10,6 +10,7 @@ from .errors import InputError
 # Modules with a ``register(subparsers)`` function, in the order their commands appear in --help.
 COMMAND_MODULES = (
     "optseg.experiments.cli",
+    "optseg.studio.cli",
 )
 
 

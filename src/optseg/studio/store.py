@@ -1,0 +1,368 @@
+"""The studio's SQLite store: participants, sessions, events and gold segments.
+
+The server is the only judge of the tabletop state: an event names the primitive a person *attempted*;
+the store decides, inside one ``BEGIN IMMEDIATE`` transaction, whether it applies, records NonMotion with a
+reason where it does not, and returns only after the commit — so the page never sees an acknowledgement for
+a row that a crash could lose.  WAL mode with ``synchronous=FULL`` keeps committed rows through a killed
+process.  Every statement is parameterised.
+"""
+from __future__ import annotations
+
+import json
+import re
+import sqlite3
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..domains.tabletop import NON_MOTION, START, TABLETOP
+from ..errors import InputError
+from ..logs import DemoLog, build_log
+
+KINDS = ("training", "test")
+SEGMENT_LABELS = ("Stack", "Destroy", "Exchange", "Button", "Cover", "other")
+TRAINING_SECONDS = 1200.0
+PARTICIPANT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9 _.-]{0,63}$")
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS participants (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  created REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS sessions (
+  id INTEGER PRIMARY KEY,
+  participant_id INTEGER NOT NULL REFERENCES participants(id),
+  kind TEXT NOT NULL CHECK (kind IN ('training', 'test')),
+  seed INTEGER NOT NULL,
+  instruction_order TEXT NOT NULL,
+  duration_s REAL,
+  created REAL NOT NULL,
+  started REAL,
+  ended REAL,
+  state INTEGER NOT NULL
+);
+CREATE TABLE IF NOT EXISTS events (
+  id INTEGER PRIMARY KEY,
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  step INTEGER NOT NULL,
+  action INTEGER NOT NULL,
+  attempted INTEGER NOT NULL,
+  state_before INTEGER NOT NULL,
+  state_after INTEGER NOT NULL,
+  t REAL NOT NULL,
+  x REAL,
+  y REAL,
+  reason TEXT,
+  UNIQUE (session_id, step)
+);
+CREATE TABLE IF NOT EXISTS segments (
+  session_id INTEGER NOT NULL REFERENCES sessions(id),
+  first_step INTEGER NOT NULL,
+  last_step INTEGER NOT NULL,
+  label TEXT NOT NULL,
+  PRIMARY KEY (session_id, first_step)
+);
+"""
+
+
+class Conflict(Exception):
+    """A well-formed request that the session's present state refuses (HTTP 409)."""
+
+
+class NotFound(Exception):
+    """A session that does not exist (HTTP 404)."""
+
+
+@dataclass(frozen=True)
+class Event:
+    session: int
+    step: int
+    action: int
+    attempted: int
+    state_before: int
+    state_after: int
+    t: float
+    x: float | None
+    y: float | None
+    reason: str | None
+
+    def as_dict(self) -> dict:
+        names, states = TABLETOP.action_names, TABLETOP.state_names
+        return {"session": self.session, "step": self.step, "action": names[self.action],
+                "action_id": TABLETOP.action_ids[self.action], "attempted": names[self.attempted],
+                "state_before": self.state_before, "state_after": self.state_after,
+                "state_before_name": states[self.state_before], "state_after_name": states[self.state_after],
+                "t": self.t, "x": self.x, "y": self.y, "reason": self.reason}
+
+
+def instruction_order(seed: int) -> list[int]:
+    """The 17 primitives in the random order they are explained to one participant (paper Sec. V-A)."""
+    return [int(a) for a in np.random.default_rng(seed).permutation(TABLETOP.n_primitives)]
+
+
+class Store:
+    """One SQLite file; safe to share between the server's worker threads."""
+
+    def __init__(self, path, clock=time.time):
+        self.path = Path(path)
+        self.clock = clock
+        self._lock = threading.Lock()
+        self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None)
+        self._db.row_factory = sqlite3.Row
+        try:
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("PRAGMA synchronous=FULL")
+            self._db.execute("PRAGMA foreign_keys=ON")
+            self._db.executescript(SCHEMA)
+        except sqlite3.DatabaseError as err:
+            self._db.close()
+            raise InputError(f"not a studio database ({err})", self.path) from None
+
+    def close(self) -> None:
+        with self._lock:
+            self._db.close()
+
+    def _transaction(self):
+        return _Transaction(self._db, self._lock)
+
+    # -- sessions -----------------------------------------------------------------------------------------
+
+    def create_session(self, participant: str, kind: str, seed: int | None = None,
+                       duration_s: float | None = None) -> dict:
+        """A new session from the start state; training gets a per-participant instruction order and a timer."""
+        if not isinstance(participant, str) or not PARTICIPANT_NAME.match(participant):
+            raise InputError("participant must be 1–64 letters, digits, spaces or _ . - (starting with a "
+                             "letter or digit)", column="participant")
+        if kind not in KINDS:
+            raise InputError(f"kind must be one of {', '.join(KINDS)}", column="kind")
+        if duration_s is None and kind == "training":
+            duration_s = TRAINING_SECONDS
+        now = self.clock()
+        with self._transaction() as db:
+            db.execute("INSERT OR IGNORE INTO participants (name, created) VALUES (?, ?)", (participant, now))
+            pid = db.execute("SELECT id FROM participants WHERE name = ?", (participant,)).fetchone()[0]
+            sid = db.execute("SELECT COALESCE(MAX(id), 0) + 1 FROM sessions").fetchone()[0]
+            seed = sid if seed is None else seed
+            order = instruction_order(seed) if kind == "training" else []
+            db.execute("INSERT INTO sessions (id, participant_id, kind, seed, instruction_order, duration_s, "
+                       "created, state) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                       (sid, pid, kind, seed, json.dumps(order), duration_s, now, START))
+        return self.session(sid)
+
+    def _session_row(self, db, session_id: int) -> sqlite3.Row:
+        row = db.execute("SELECT s.*, p.name AS participant FROM sessions s JOIN participants p "
+                         "ON p.id = s.participant_id WHERE s.id = ?", (session_id,)).fetchone()
+        if row is None:
+            raise NotFound(f"no session {session_id}")
+        return row
+
+    def session(self, session_id: int) -> dict:
+        """The session with its events and gold segments, as the page and the API show it."""
+        with self._lock:
+            row = self._session_row(self._db, session_id)
+            events = [self._event(r) for r in self._db.execute(
+                "SELECT * FROM events WHERE session_id = ? ORDER BY step", (session_id,))]
+            segments = [dict(first=r["first_step"], last=r["last_step"], label=r["label"]) for r in self._db.execute(
+                "SELECT * FROM segments WHERE session_id = ? ORDER BY first_step", (session_id,))]
+        return self._describe(row) | {"events": [e.as_dict() for e in events], "segments": segments}
+
+    def _describe(self, row) -> dict:
+        now = self.clock()
+        elapsed = None if row["started"] is None else (row["ended"] or now) - row["started"]
+        return {"id": row["id"], "participant": row["participant"], "kind": row["kind"], "seed": row["seed"],
+                "instruction_order": [TABLETOP.action_names[a] for a in json.loads(row["instruction_order"])],
+                "duration_s": row["duration_s"], "started": row["started"], "ended": row["ended"],
+                "elapsed_s": elapsed, "state": row["state"], "state_name": TABLETOP.state_names[row["state"]]}
+
+    def sessions(self) -> list[dict]:
+        with self._lock:
+            rows = self._db.execute("SELECT s.*, p.name AS participant, (SELECT COUNT(*) FROM events e WHERE "
+                                    "e.session_id = s.id) AS n_events FROM sessions s JOIN participants p "
+                                    "ON p.id = s.participant_id ORDER BY s.id").fetchall()
+        return [self._describe(r) | {"n_events": r["n_events"]} for r in rows]
+
+    def start(self, session_id: int) -> dict:
+        """Begin the demonstration (training: after the instructions); starting twice keeps the first time."""
+        with self._transaction() as db:
+            row = self._session_row(db, session_id)
+            if row["ended"] is not None:
+                raise Conflict(f"session {session_id} has ended")
+            if row["started"] is None:
+                db.execute("UPDATE sessions SET started = ? WHERE id = ?", (self.clock(), session_id))
+        return self.session(session_id)
+
+    def end(self, session_id: int) -> dict:
+        with self._transaction() as db:
+            row = self._session_row(db, session_id)
+            if row["ended"] is None:
+                db.execute("UPDATE sessions SET ended = ? WHERE id = ?", (self._end_time(row), session_id))
+        return self.session(session_id)
+
+    def _end_time(self, row) -> float:
+        now = self.clock()
+        if row["started"] is not None and row["duration_s"] is not None:
+            return min(now, row["started"] + row["duration_s"])
+        return now
+
+    # -- events -------------------------------------------------------------------------------------------
+
+    def append_event(self, session_id: int, step: int, action: int, x: float | None = None,
+                     y: float | None = None, reason: str | None = None) -> tuple[Event, bool]:
+        """Record the attempt ``action`` as step ``step``; returns the committed event and whether it is new.
+
+        A repeat of the last acknowledged request (same step, same attempt) returns the stored row: a page
+        that lost an acknowledgement in a server crash may safely send again.
+        """
+        with self._transaction() as db:
+            row = self._session_row(db, session_id)
+            nxt = db.execute("SELECT COUNT(*) FROM events WHERE session_id = ?", (session_id,)).fetchone()[0]
+            if step < nxt:
+                stored = self._event(db.execute("SELECT * FROM events WHERE session_id = ? AND step = ?",
+                                                (session_id, step)).fetchone())
+                if stored.attempted == action and stored.x == x and stored.y == y:
+                    return stored, False
+                raise Conflict(f"step {step} of session {session_id} is already recorded; the next step is {nxt}")
+            if step > nxt:
+                raise Conflict(f"step {step} skips ahead; the next step of session {session_id} is {nxt}")
+            if row["started"] is None:
+                raise Conflict(f"session {session_id} has not started")
+            if row["ended"] is not None:
+                raise Conflict(f"session {session_id} has ended")
+            now = self.clock()
+            expired = row["duration_s"] is not None and now - row["started"] > row["duration_s"]
+            if expired:
+                db.execute("UPDATE sessions SET ended = ? WHERE id = ?", (self._end_time(row), session_id))
+            else:
+                event = self._insert(db, row, step, action, now, x, y, reason)
+        if expired:
+            raise Conflict(f"the time of session {session_id} is up")
+        return event, True
+
+    @staticmethod
+    def _insert(db, row, step, action, now, x, y, reason) -> Event:
+        """The attempt as it happened: itself where applicable, else NonMotion with the reason."""
+        before = row["state"]
+        after = int(TABLETOP.next_state[before, action])
+        performed = action
+        if after < 0:
+            performed, after = NON_MOTION, before
+            reason = f"{TABLETOP.action_names[action]} is not applicable in {TABLETOP.state_names[before]}"
+        event = Event(row["id"], step, performed, action, before, after, round(now - row["started"], 3), x, y, reason)
+        db.execute("INSERT INTO events (session_id, step, action, attempted, state_before, state_after, t, x, y, "
+                   "reason) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   (row["id"], step, performed, action, before, after, event.t, x, y, reason))
+        db.execute("UPDATE sessions SET state = ? WHERE id = ?", (after, row["id"]))
+        return event
+
+    @staticmethod
+    def _event(r) -> Event:
+        return Event(r["session_id"], r["step"], r["action"], r["attempted"], r["state_before"], r["state_after"],
+                     r["t"], r["x"], r["y"], r["reason"])
+
+    def count_events(self) -> int:
+        with self._lock:
+            return self._db.execute("SELECT COUNT(*) FROM events").fetchone()[0]
+
+    # -- gold segments ------------------------------------------------------------------------------------
+
+    def set_segments(self, session_id: int, segments: list[dict]) -> dict:
+        """Replace the researcher's gold high-level segments: inclusive step ranges that do not overlap."""
+        with self._transaction() as db:
+            self._session_row(db, session_id)
+            n = db.execute("SELECT COUNT(*) FROM events WHERE session_id = ?", (session_id,)).fetchone()[0]
+            cleaned = _check_segments(segments, n)
+            db.execute("DELETE FROM segments WHERE session_id = ?", (session_id,))
+            db.executemany("INSERT INTO segments (session_id, first_step, last_step, label) VALUES (?, ?, ?, ?)",
+                           [(session_id, a, b, label) for a, b, label in cleaned])
+        return self.session(session_id)
+
+    # -- export -------------------------------------------------------------------------------------------
+
+    def log_rows(self, kind: str | None = None) -> list[dict]:
+        """Demonstration-log rows (DESIGN.md schema) of every session of ``kind`` (all kinds if None).
+
+        The log's ``session`` is ``<participant>/<session id>``; ``t`` counts from the demonstration's start;
+        ``segment`` is ``<k>:<label>`` for rows inside the k-th gold segment, blank elsewhere.
+        """
+        if kind is not None and kind not in KINDS:
+            raise InputError(f"kind must be one of {', '.join(KINDS)}", column="kind")
+        with self._lock:
+            rows = self._db.execute(
+                "SELECT e.*, p.name AS participant FROM events e JOIN sessions s ON s.id = e.session_id "
+                "JOIN participants p ON p.id = s.participant_id WHERE (? IS NULL OR s.kind = ?) "
+                "ORDER BY e.session_id, e.step", (kind, kind)).fetchall()
+            marks = self._db.execute("SELECT * FROM segments ORDER BY session_id, first_step").fetchall()
+        labels: dict[tuple[int, int], str] = {}
+        numbering: dict[int, int] = {}
+        for m in marks:
+            k = numbering[m["session_id"]] = numbering.get(m["session_id"], 0) + 1
+            for step in range(m["first_step"], m["last_step"] + 1):
+                labels[m["session_id"], step] = f"{k}:{m['label']}"
+        return [{"session": f"{r['participant']}/{r['session_id']}", "step": r["step"], "action": int(r["action"]),
+                 "state_before": int(r["state_before"]), "state_after": int(r["state_after"]), "t": r["t"],
+                 "source": "studio", "segment": labels.get((r["session_id"], r["step"]), "")} for r in rows]
+
+    def log(self, kind: str | None = None) -> DemoLog:
+        """The sessions of ``kind`` as a validated :class:`DemoLog` (``build_log`` checks every row)."""
+        rows = self.log_rows(kind)
+        if not rows:
+            raise InputError(f"no {kind + ' ' if kind else ''}events to export yet", self.path)
+        for row in rows:
+            row["action"] = TABLETOP.action_ids[row["action"]]
+        return build_log(rows, TABLETOP, self.path)
+
+    def participant_of(self) -> dict[str, str]:
+        """Log session id → participant name, for per-participant models."""
+        with self._lock:
+            rows = self._db.execute("SELECT s.id, p.name FROM sessions s JOIN participants p "
+                                    "ON p.id = s.participant_id").fetchall()
+        return {f"{name}/{sid}": name for sid, name in rows}
+
+
+def _check_segments(segments, n_events: int) -> list[tuple[int, int, str]]:
+    if not isinstance(segments, list):
+        raise InputError("segments must be a list", column="segments")
+    cleaned = []
+    for k, seg in enumerate(segments):
+        if not isinstance(seg, dict) or set(seg) != {"first", "last", "label"}:
+            raise InputError(f"segment {k} must be an object with exactly first, last and label", column="segments")
+        first, last, label = seg["first"], seg["last"], seg["label"]
+        if not all(isinstance(v, int) and not isinstance(v, bool) for v in (first, last)):
+            raise InputError(f"segment {k}: first and last must be integers", column="segments")
+        if not 0 <= first <= last < n_events:
+            raise InputError(f"segment {k}: steps {first}–{last} lie outside the session's steps 0–{n_events - 1}",
+                             column="segments")
+        if label not in SEGMENT_LABELS:
+            raise InputError(f"segment {k}: label must be one of {', '.join(SEGMENT_LABELS)}", column="segments")
+        cleaned.append((first, last, label))
+    cleaned.sort()
+    for (a0, b0, _), (a1, _, _) in zip(cleaned, cleaned[1:]):
+        if a1 <= b0:
+            raise InputError(f"segments starting at steps {a0} and {a1} overlap", column="segments")
+    return cleaned
+
+
+class _Transaction:
+    """``BEGIN IMMEDIATE`` … ``COMMIT`` under the store's lock; rolled back on any error."""
+
+    def __init__(self, db: sqlite3.Connection, lock: threading.Lock):
+        self.db, self.lock = db, lock
+
+    def __enter__(self) -> sqlite3.Connection:
+        self.lock.acquire()
+        try:
+            self.db.execute("BEGIN IMMEDIATE")
+        except BaseException:
+            self.lock.release()
+            raise
+        return self.db
+
+    def __exit__(self, kind, value, tb) -> None:
+        try:
+            self.db.execute("COMMIT" if kind is None else "ROLLBACK")
+        finally:
+            self.lock.release()

@@ -65,3 +65,66 @@ def pooling_plot(curve, path) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     _save(fig, path)
+
+
+COLORS = {"MDP": "tab:gray", "SMDP-human": "tab:red", "SMDP-bottleneck": "tab:blue"}
+
+
+def _fitted(fit, n):
+    x = np.arange(1, n + 1)
+    return x, fit["a"] - fit["b"] * np.exp(-fit["c"] * x)
+
+
+def fig4_learning_curves(learning, path, methods=("MDP", "SMDP-human")) -> None:
+    """Fig. 4: per γ, greedy return per episode (mean over seeds, 95% band) and the fitted curve."""
+    gammas = list(learning["mean_curve"][methods[0]])
+    fig, axes = plt.subplots(len(gammas), 1, figsize=(7, 2.6 * len(gammas)), sharex=True, squeeze=False)
+    for ax, g in zip(axes[:, 0], gammas):
+        for m in methods:
+            curve = learning["mean_curve"][m][g]
+            x = np.arange(1, len(curve["mean"]) + 1)
+            ax.fill_between(x, *curve["ci95"], color=COLORS[m], alpha=0.12, lw=0)
+            ax.plot(x, curve["mean"], color=COLORS[m], lw=0.8, label=f"{m} (mean over seeds)")
+            fit = learning["mean_curve_fit"][m][g]
+            if fit["ok"]:
+                ax.plot(*_fitted(fit, len(x)), "--", color=COLORS[m], lw=1.6, label=f"{m} fit, 1/c = {fit['rate']:.1f}")
+        ax.axhline(learning["optimal_return"], color="k", lw=0.6, ls=":")
+        ax.set_ylabel("total reward")
+        ax.set_title(f"γ = {g}", fontsize=9)
+        ax.legend(fontsize=7, loc="lower right")
+        ax.grid(alpha=0.25)
+    axes[-1, 0].set_xlabel("episode")
+    _save(fig, path)
+
+
+def fig5_comparison(learning, path, gamma="0.3") -> None:
+    """Fig. 5: (a) the bottleneck-options learning curve; (b) the three fitted curves; plus (c) the three
+    mean curves against environment steps, discovery included — the comparison the paper leaves out."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
+    curve = learning["mean_curve"]["SMDP-bottleneck"][gamma]
+    x = np.arange(1, len(curve["mean"]) + 1)
+    axes[0].fill_between(x, *curve["ci95"], color=COLORS["SMDP-bottleneck"], alpha=0.15, lw=0)
+    axes[0].plot(x, curve["mean"], color=COLORS["SMDP-bottleneck"], lw=0.8)
+    axes[0].set_title(f"(a) bottleneck options, γ = {gamma}", fontsize=9)
+    for m in ("MDP", "SMDP-bottleneck", "SMDP-human"):
+        c = learning["mean_curve"][m][gamma]
+        fit = learning["mean_curve_fit"][m][gamma]
+        label = f"{m}: 1/c = {fit['rate']:.1f}" if fit["ok"] else f"{m}: fit failed"
+        if fit["ok"]:
+            axes[1].plot(*_fitted(fit, len(c["mean"])), color=COLORS[m], lw=1.8, label=label)
+        else:
+            axes[1].plot(x, c["mean"], color=COLORS[m], lw=0.6, alpha=0.6, label=label)
+        axes[2].plot(c["cumulative_steps"], c["mean"], color=COLORS[m], lw=0.9, label=m)
+    axes[1].set_title("(b) fitted convergence curves", fontsize=9)
+    axes[2].set_title("(c) against environment steps, discovery included", fontsize=9)
+    axes[2].set_xscale("log")
+    axes[2].set_xlabel("environment steps (cumulative)")
+    for ax in axes:
+        ax.axhline(learning["optimal_return"], color="k", lw=0.6, ls=":")
+        ax.grid(alpha=0.25)
+        ax.set_ylabel("total reward")
+    axes[0].set_xlabel("episode")
+    axes[1].set_xlabel("episode")
+    axes[1].legend(fontsize=7, loc="lower right")
+    axes[2].legend(fontsize=7, loc="lower right")
+    _save(fig, path)

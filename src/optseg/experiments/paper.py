@@ -12,8 +12,13 @@ import numpy as np
 from .. import __version__
 from ..fileio import write_csv, write_json
 from ..logs import DemoLog, read_log
+from ..options import count_by_label, extract_options, save_options
+from ..options.human import DEFAULT_MIN_SUPPORT
+from ..rl.learn import LearningParams
+from ..rl.mdp import TabularMDP
 from ..simulate import simulate_test, simulate_training
 from . import figures, report
+from .learning_study import GAMMAS, METHODS, LearningSetup, run_grid, summarize_grid
 from .segmentation_study import AGGREGATE, fit_models, pooling_curve, segment_test, segmentation_rows
 
 
@@ -27,10 +32,17 @@ class ReproduceConfig:
     data_seed: int = 0
     demos: str | None = None
     test: str | None = None
+    min_support: int = DEFAULT_MIN_SUPPORT
+    workers: int | None = None
+    progress: bool = True
 
     @property
     def pooling_subsets(self) -> int:
         return 10 if self.quick else 50
+
+    @property
+    def learning_seeds(self) -> int:
+        return min(self.seeds, 5) if self.quick else self.seeds
 
 
 def load_data(config: ReproduceConfig) -> tuple[DemoLog, DemoLog]:
@@ -54,12 +66,28 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
     figures.pooling_plot(curve, out / "pooling_curve.png")
     write_csv(out / "segmentation.csv", segmentation_rows(seg, action_ids))
 
+    options = extract_options(train, models[AGGREGATE], config.min_support)
+    save_options(options, train.domain, out / "options.json")
+    mdp = TabularMDP.from_log(train)
+    setup = LearningSetup(mdp, options, LearningParams(), base_seed=config.data_seed)
+    cells = run_grid(setup, config.learning_seeds, config.workers, config.progress)
+    learning = summarize_grid(cells, setup)
+    learning["params"] = {**vars(setup.params), "seeds": config.learning_seeds, "gammas": list(GAMMAS),
+                          "methods": list(METHODS), "bottleneck": vars(setup.bottleneck),
+                          "demonstration_steps": int(len(train))}
+    write_csv(out / "table4_convergence.csv", table4_rows(learning))
+    figures.fig4_learning_curves(learning, out / "fig4_learning_curves.png")
+    figures.fig5_comparison(learning, out / "fig5_comparison.png")
+
     results = {
         "optseg_version": __version__,
         "config": {"seeds": config.seeds, "quick": config.quick, "participants": config.participants,
                    "data_seed": config.data_seed, "demos": config.demos, "test": config.test},
         "data": _data_summary(train, test),
         "segmentation": _segmentation_summary(seg, curve),
+        "options": {"min_support": config.min_support, "count": len(options), "by_label": count_by_label(options),
+                    "paper_by_label": report.PAPER_OPTION_COUNTS, "mdp_observed_pairs": int(mdp.observed.sum())},
+        "learning": learning,
         "environment": {"python": platform.python_version(), "numpy": np.__version__,
                         "platform": platform.platform()},
     }
@@ -67,6 +95,23 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
     report.write_report(out, results)
     write_json(out / "results.json", results)
     return results
+
+
+def table4_rows(learning) -> list[dict]:
+    """Table IV and more: one row per method and γ."""
+    rows = []
+    for method, by_gamma in learning["convergence_rate"].items():
+        for g, rate in by_gamma.items():
+            e2o = learning["episodes_to_optimal"][method][g]
+            rows.append({"method": method, "gamma": g, "rate_iqm": rate["iqm"], "rate_ci_lo": rate["ci95"][0],
+                         "rate_ci_hi": rate["ci95"][1], "failed_fits": rate["failed_fits"],
+                         "mean_curve_rate": learning["mean_curve_fit"][method][g]["rate"],
+                         "episodes_to_optimal_iqm": e2o["iqm"], "never_optimal": e2o["failed_fits"],
+                         "auc_iqm": learning["auc"][method][g]["iqm"],
+                         "discovery_steps": learning["discovery_steps"][method][g],
+                         "learning_steps": learning["learning_steps"][method][g],
+                         "paper_rate": report.PAPER_TABLE_IV.get(method, {}).get(g, "")})
+    return rows
 
 
 def _data_summary(train: DemoLog, test: DemoLog) -> dict:

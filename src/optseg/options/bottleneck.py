@@ -1,0 +1,101 @@
+"""Bottleneck options (Stolle & Precup 2002) as the paper's Sec. V-D describes them: the baseline that finds
+options from the state space instead of from people.
+
+1. Pick random start states ``s_i``; for each pair ⟨s_i, goal⟩ run Q-learning ``runs`` episodes (the seed's
+   N = 1,000), counting every visit of every state; a run's own start is not counted for it.
+2. The bottleneck ``s_b`` = argmax_s n(s) over states other than the starts' own and the goal (ties: lowest
+   index); already-chosen bottlenecks are excluded, and optionally their neighbours.
+3. n(s, s_b) = visits of s on the episodes that pass through s_b; the initiation set is
+   {s : n(s, s_b) > mean_s n(s, s_b)}.
+4. The option's policy is learned by Q-learning with s_b as the goal, from its initiation set; it runs closed
+   loop and terminates at s_b or on leaving the initiation set.
+5. Repeat from 2 until ``max_options`` or until no visited state is left.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..rl.learn import LearningParams, run_learning
+from ..rl.mdp import TabularMDP
+from .option import PolicyOption
+
+
+@dataclass(frozen=True)
+class BottleneckParams:
+    """Choices the seed leaves open, with defaults and why.
+
+    - ``starts = 20`` random start states: enough that no single start's path dominates the counts; fewer
+      makes the states on one greedy path tie with the true bottleneck;
+    - ``runs = 1000`` Q-learning episodes per pair, as the seed;
+    - ``first_visit = False``: the seed counts "the total number of times each state is visited";
+    - ``exclude_chosen = True``: otherwise the argmax returns the same state forever;
+    - ``suppress_neighbours = False``: the seed does not do it (turn it on to spread options out);
+    - ``policy_episodes = 300``: the internal policies' Q-learning; every state is at most 9 steps from
+      any other in the tabletop, so 300 episodes from the initiation set reach a stable greedy policy.
+    """
+
+    starts: int = 20
+    runs: int = 1000
+    max_options: int = 36
+    first_visit: bool = False
+    exclude_chosen: bool = True
+    suppress_neighbours: bool = False
+    policy_episodes: int = 300
+
+
+@dataclass(frozen=True)
+class BottleneckResult:
+    options: list
+    bottlenecks: list[int]
+    visit_counts: np.ndarray     # n(s), summed over all pairs
+    env_steps: int               # primitive steps spent discovering (counting runs + policy learning)
+
+
+def discover_bottleneck_options(mdp: TabularMDP, gamma: float, seed: int,
+                                params: BottleneckParams = BottleneckParams(),
+                                learning: LearningParams = LearningParams()) -> BottleneckResult:
+    rng = np.random.default_rng(seed)
+    S = mdp.n_states
+    candidates = np.setdiff1d(np.arange(S), [mdp.goal])
+    starts = rng.choice(candidates, size=min(params.starts, len(candidates)), replace=False)
+    counting = replace(learning, episodes=params.runs)
+    episode_visits, steps = [], 0
+    for k, start in enumerate(starts):
+        run = run_learning(mdp, None, gamma, int(rng.integers(2**62)), counting, start_pool=[start],
+                           evaluate_from=-1, count_visits=True)
+        visits = (run.visits > 0).astype(np.int64) if params.first_visit else run.visits.astype(np.int64)
+        visits[:, start] = 0
+        episode_visits.append(visits)
+        steps += int(run.steps.sum())
+    visits = np.concatenate(episode_visits)
+    n = visits.sum(axis=0)
+    blocked = np.zeros(S, dtype=bool)
+    blocked[mdp.goal] = True
+    neighbours = (mdp.P > 0).any(axis=1)
+    options, bottlenecks = [], []
+    policy_learning = replace(learning, episodes=params.policy_episodes)
+    while len(options) < params.max_options:
+        open_counts = np.where(blocked, -1, n)
+        s_b = int(np.argmax(open_counts))
+        if open_counts[s_b] <= 0:
+            break
+        if params.exclude_chosen:
+            blocked[s_b] = True
+        if params.suppress_neighbours:
+            blocked |= neighbours[s_b] | neighbours[:, s_b]
+        through = visits[:, s_b] > 0
+        n_sb = visits[through].sum(axis=0)
+        members = n_sb > n_sb.mean()
+        members[s_b] = False
+        if not members.any():
+            continue
+        run = run_learning(mdp, None, gamma, int(rng.integers(2**62)), policy_learning,
+                           start_pool=np.flatnonzero(members), evaluate_from=-1, goal=s_b)
+        steps += int(run.steps.sum())
+        options.append(PolicyOption(members, run.Q.argmax(axis=1).astype(np.int32), s_b))
+        bottlenecks.append(s_b)
+        if not params.exclude_chosen:
+            break   # the same argmax would come back forever
+    return BottleneckResult(options, bottlenecks, n, steps)

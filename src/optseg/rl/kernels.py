@@ -1,0 +1,181 @@
+"""Compiled loops: SMDP Q-learning (primitives are one-step options), exact greedy evaluation and visit
+counting.  Everything here works on flat arrays; the random stream is numba's own, seeded per call, so a
+seeded call gives the same result in any process.
+
+Model arrays (from :attr:`TabularMDP.successors`): for pair ``k = s * A + a`` the successors are
+``succ[ptr[k]:ptr[k+1]]`` with probabilities ``prob`` and cumulative probabilities ``cum``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+OPEN_LOOP = 0
+
+
+@njit(cache=True)
+def _sample(ptr, succ, cum, k):
+    u = np.random.random()
+    lo, hi = ptr[k], ptr[k + 1] - 1
+    for j in range(lo, hi):
+        if u < cum[j]:
+            return succ[j]
+    return succ[hi]
+
+
+@njit(cache=True)
+def _best_value(Q, s, available):
+    best = -np.inf
+    for c in range(Q.shape[1]):
+        if available[s, c] and Q[s, c] > best:
+            best = Q[s, c]
+    return best
+
+
+@njit(cache=True)
+def greedy_choice(Q, s, available):
+    """First maximiser among available choices (deterministic: evaluation must not depend on a coin)."""
+    best, arg = -np.inf, -1
+    for c in range(Q.shape[1]):
+        if available[s, c] and Q[s, c] > best:
+            best, arg = Q[s, c], c
+    return arg
+
+
+@njit(cache=True)
+def _explore_choice(Q, s, available, epsilon):
+    """ε-greedy with uniform random tie-breaking among the maximisers."""
+    n = Q.shape[1]
+    if np.random.random() < epsilon:
+        count = 0
+        for c in range(n):
+            if available[s, c]:
+                count += 1
+        pick = np.random.randint(count)
+        for c in range(n):
+            if available[s, c]:
+                if pick == 0:
+                    return c
+                pick -= 1
+    best, arg, ties = -np.inf, -1, 0
+    for c in range(n):
+        if not available[s, c]:
+            continue
+        q = Q[s, c]
+        if q > best:
+            best, arg, ties = q, c, 1
+        elif q == best:
+            ties += 1
+            if np.random.randint(ties) == 0:
+                arg = c
+    return arg
+
+
+@njit(cache=True)
+def _option_action(o, x, position, kind, sequence, length, policy, members, subgoal):
+    """The option's action at ``x`` and ``position``, or -1 where it terminates there."""
+    if kind[o] == OPEN_LOOP:
+        if position >= length[o]:
+            return -1
+        return sequence[o, position]
+    if position > 0 and (x == subgoal[o] or not members[o, x]):
+        return -1
+    return policy[o, x]
+
+
+@njit(cache=True)
+def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kind, sequence, length, policy,
+                    members, subgoal, gamma, alpha, epsilon, q_init, episodes, cap, start_pool,
+                    eval_start, eval_cap, prob, seed, count_visits):
+    """Macro-Q learning: ``Q(s,c) += α[Σ_{i<k} γ^i r_{i+1} + γ^k max_{c'} Q(s',c') − Q(s,c)]``, with k = 1 for
+    a primitive.  An option stops early at the goal and at the step cap (then it bootstraps, the episode is
+    truncated, not terminal).
+
+    Returns ``Q``, the greedy expected return after each episode (NaN when ``eval_start < 0``), the
+    primitive steps of each episode and, when ``count_visits``, the visits of each state per episode.
+    """
+    np.random.seed(seed)
+    n_states = available.shape[0]
+    Q = np.full((n_states, available.shape[1]), q_init)
+    returns = np.full(episodes, np.nan)
+    steps = np.zeros(episodes, dtype=np.int64)
+    visits = np.zeros((episodes if count_visits else 0, n_states), dtype=np.int32)
+    for e in range(episodes):
+        s = start_pool[np.random.randint(len(start_pool))]
+        t = 0
+        if count_visits:
+            visits[e, s] += 1
+        while t < cap and s != goal:
+            c = _explore_choice(Q, s, available, epsilon)
+            x, total, discount, position = s, 0.0, 1.0, 0
+            while t < cap:
+                if c < n_actions:
+                    if position == 1:
+                        break
+                    a = c
+                else:
+                    a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members, subgoal)
+                    if a < 0:
+                        break
+                x = _sample(ptr, succ, cum, x * n_actions + a)
+                total += discount * reward_next[x]
+                discount *= gamma
+                position += 1
+                t += 1
+                if count_visits:
+                    visits[e, x] += 1
+                if x == goal:
+                    break
+            target = total if x == goal else total + discount * _best_value(Q, x, available)
+            Q[s, c] += alpha * (target - Q[s, c])
+            s = x
+        steps[e] = t
+        if eval_start >= 0:
+            returns[e] = greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence,
+                                       length, policy, members, subgoal, eval_start, eval_cap)
+    return Q, returns, steps, visits
+
+
+@njit(cache=True)
+def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence, length, policy,
+                  members, subgoal, start, cap):
+    """Expected undiscounted total reward of the greedy policy from ``start``, exactly, over at most ``cap``
+    primitive steps: probability mass flows forward in time through primitives and options."""
+    n_states = available.shape[0]
+    mass = np.zeros((cap + 1, n_states))
+    mass[0, start] = 1.0
+    total = 0.0
+    for t in range(cap):
+        for s in range(n_states):
+            m = mass[t, s]
+            if m == 0.0 or s == goal:
+                continue
+            c = greedy_choice(Q, s, available)
+            d = np.zeros(n_states)
+            d[s] = m
+            position, tt, live = 0, t, True
+            while tt < cap and live:
+                nd = np.zeros(n_states)
+                live = False
+                for x in range(n_states):
+                    if d[x] == 0.0:
+                        continue
+                    if c < n_actions:
+                        a = c if position == 0 else -1
+                    else:
+                        a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members,
+                                           subgoal)
+                    if a < 0:
+                        mass[tt, x] += d[x]
+                        continue
+                    k = x * n_actions + a
+                    for j in range(ptr[k], ptr[k + 1]):
+                        p = d[x] * prob[j]
+                        total += p * reward_next[succ[j]]
+                        if succ[j] != goal:
+                            nd[succ[j]] += p
+                            live = True
+                d = nd
+                position += 1
+                tt += 1
+    return total

@@ -32,8 +32,9 @@ class PRF:
     def __add__(self, other: PRF) -> PRF:
         return PRF(self.hits + other.hits, self.false_alarms + other.false_alarms, self.misses + other.misses)
 
-    def as_dict(self) -> dict:
-        return {"precision": self.precision, "recall": self.recall, "f1": self.f1}
+    def as_dict(self, f_name: str = "f1") -> dict:
+        """``f_name="fscore"`` gives the keys of the word-segmentation scores."""
+        return {"precision": self.precision, "recall": self.recall, f_name: self.f1}
 
 
 def boundary_prf(predicted, gold) -> PRF:

@@ -11,6 +11,7 @@ from .errors import InputError
 COMMAND_MODULES = (
     "optseg.experiments.cli",
     "optseg.studio.cli",
+    "optseg.segmentation.cli",
 )
 
 

@@ -1,0 +1,195 @@
+// The analysis view: transition matrices as heat maps, the aggregate model's segmentation of one session
+// beside its gold labels (like the paper's Fig. 2), the researcher's gold segments, and the options found.
+
+import { persist, request } from "./api.js";
+
+const NS = "http://www.w3.org/2000/svg";
+const LABEL_COLOURS = { Stack: "#1d4fa8", Destroy: "#607d8b", Exchange: "#2e9e4f", Button: "#d81b60", Cover: "#f28cc0", other: "#999" };
+const $ = (id) => document.getElementById(id);
+
+function svgEl(name, attrs, parent) {
+  const node = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
+  parent.appendChild(node);
+  return node;
+}
+
+function heatmap(svg, matrix, ids) {
+  svg.replaceChildren();
+  if (!matrix) return;
+  const n = ids.length, cell = 16, off = 40;
+  for (let i = 0; i < n; i++) {
+    const row = svgEl("text", { x: off - 4, y: off + i * cell + 12, "text-anchor": "end", "font-size": 9 }, svg);
+    row.textContent = ids[i];
+    const col = svgEl("text", { x: off + i * cell + 8, y: off - 4, "text-anchor": "middle", "font-size": 9 }, svg);
+    col.textContent = ids[i];
+    for (let j = 0; j < n; j++) {
+      const p = matrix.forward[i][j];
+      const shade = Math.round(255 * (1 - p));
+      const rect = svgEl("rect", { x: off + j * cell, y: off + i * cell, width: cell - 1, height: cell - 1,
+        fill: `rgb(${shade},${shade},255)`, stroke: "#eee", "data-i": i, "data-j": j, "data-p": p }, svg);
+      svgEl("title", {}, rect).textContent = `${ids[i]} → ${ids[j]}: ${p} (${matrix.counts[i][j]} times)`;
+    }
+  }
+  svgEl("text", { x: off, y: 14, "font-size": 10 }, svg).textContent = "row: action i, column: next action j";
+}
+
+function caption(node, name, matrix) {
+  if (!matrix) { node.textContent = `${name}: choose a participant`; return; }
+  const threshold = matrix.threshold === null ? "—" : matrix.threshold;
+  node.textContent = `${name}: ${matrix.transitions} transitions, boundary threshold ${threshold}`;
+}
+
+function segmentation(node, seg) {
+  node.replaceChildren();
+  if (!seg) { node.textContent = "choose a session"; return; }
+  const strip = document.createElement("div");
+  strip.className = "strip";
+  seg.actions.forEach((id, k) => {
+    const box = document.createElement("div");
+    box.className = "act";
+    box.dataset.step = k;
+    if (k > 0 && seg.boundaries[k - 1]) box.classList.add("boundary");
+    const number = document.createElement("div");
+    number.textContent = id;
+    const gold = document.createElement("div");
+    gold.className = "gold";
+    gold.title = seg.gold[k];
+    if (seg.gold[k]) gold.style.background = LABEL_COLOURS[seg.gold[k]];
+    box.append(number, gold);
+    strip.appendChild(box);
+  });
+  const note = document.createElement("p");
+  note.id = "segmentation-note";
+  const cuts = seg.boundaries.filter(Boolean).length;
+  note.textContent = seg.note || `${seg.actions.length} actions, ${cuts} boundaries (red bars), `
+    + `${seg.segments.length} segments; coloured bars: gold labels`;
+  node.append(strip, note);
+}
+
+function options(node, found, noteText) {
+  node.replaceChildren();
+  if (noteText) { node.textContent = noteText; return; }
+  const table = document.createElement("table");
+  table.className = "options";
+  table.innerHTML = "<tr><th>label</th><th>initial state</th><th>primitives</th><th>termination</th><th>support</th></tr>";
+  for (const o of found) {
+    const tr = document.createElement("tr");
+    for (const text of [o.label, o.initial_state, o.actions.join(", "), o.termination_state, o.support]) {
+      const td = document.createElement("td");
+      td.textContent = text;
+      tr.appendChild(td);
+    }
+    table.appendChild(tr);
+  }
+  const summary = document.createElement("p");
+  summary.id = "options-count";
+  summary.textContent = `${found.length} options`;
+  node.append(summary, table);
+}
+
+export class Analysis {
+  constructor(domain) {
+    this.domain = domain;
+    this.participant = null;
+    this.session = null;
+    this.selection = null;
+    this.shown = "";
+    this.segments = [];
+    for (const label of domain.segment_labels) $("gold-label").add(new Option(label, label));
+    $("an-participant").addEventListener("change", (e) => { this.participant = e.target.value || null; this.refresh(); });
+    $("an-session").addEventListener("change", (e) => { this.session = e.target.value || null; this.selection = null; this.refresh(); });
+    $("gold-add").addEventListener("click", () => this.addSegment());
+    setInterval(() => this.refresh(), 2000);
+  }
+
+  // Follow the session being demonstrated unless the researcher picked something else.
+  focus(session) {
+    if (this.session === null) this.session = String(session.id);
+    if (this.participant === null) this.participant = session.participant;
+    this.refresh();
+  }
+
+  async refresh() {
+    let list, result, detail = null;
+    try {
+      list = (await request("GET", "/api/sessions")).data;
+      const query = new URLSearchParams();
+      if (this.session) query.set("session", this.session);
+      if (this.participant) query.set("participant", this.participant);
+      result = (await request("GET", `/api/analysis?${query}`)).data;
+      if (this.session) detail = (await request("GET", `/api/sessions/${this.session}`)).data;
+    } catch { return; }   // server away: the next poll tries again
+    const json = JSON.stringify([list, result, detail, this.selection]);
+    if (json === this.shown) return;
+    this.shown = json;
+    this.fillSelect($("an-participant"), result.participants.map((p) => [p, p]), this.participant);
+    this.fillSelect($("an-session"), list.map((s) => [String(s.id), `#${s.id} ${s.participant} (${s.kind}, ${s.n_events} events)`]), this.session);
+    const ids = this.domain.action_ids;
+    heatmap($("heat-aggregate"), result.aggregate, ids);
+    caption($("cap-aggregate"), "aggregate", result.aggregate);
+    heatmap($("heat-participant"), result.participant, ids);
+    caption($("cap-participant"), this.participant || "participant", result.participant);
+    segmentation($("segmentation"), result.segmentation);
+    options($("options"), result.options, result.options_note);
+    this.gold(detail);
+  }
+
+  fillSelect(select, entries, value) {
+    select.replaceChildren(new Option("—", ""));
+    for (const [v, text] of entries) select.add(new Option(text, v));
+    select.value = value || "";
+  }
+
+  gold(detail) {
+    const steps = $("gold-steps");
+    steps.replaceChildren();
+    $("gold-list").replaceChildren();
+    this.segments = detail ? detail.segments : [];
+    if (!detail) return;
+    const labelled = new Set();
+    for (const s of this.segments) for (let k = s.first; k <= s.last; k++) labelled.add(k);
+    for (const e of detail.events) {
+      const b = document.createElement("button");
+      b.type = "button";
+      b.dataset.step = e.step;
+      b.textContent = `${e.step}:${e.action_id}`;
+      b.title = e.action;
+      const sel = this.selection;
+      if (sel && e.step >= sel.first && e.step <= sel.last) b.classList.add("selected");
+      if (labelled.has(e.step)) b.classList.add("labelled");
+      b.addEventListener("click", (ev) => this.select(e.step, ev.shiftKey));
+      steps.appendChild(b);
+    }
+    this.segments.forEach((s, k) => {
+      const li = document.createElement("li");
+      li.textContent = `${k + 1}: ${s.label}, steps ${s.first}–${s.last} `;
+      const remove = document.createElement("button");
+      remove.type = "button";
+      remove.textContent = "remove";
+      remove.addEventListener("click", () => this.save(this.segments.filter((_, i) => i !== k)));
+      li.appendChild(remove);
+      $("gold-list").appendChild(li);
+    });
+  }
+
+  select(step, extend) {
+    const first = extend && this.selection ? this.selection.first : step;
+    this.selection = { first: Math.min(first, step), last: Math.max(first, step) };
+    this.shown = "";
+    this.refresh();
+  }
+
+  addSegment() {
+    if (!this.selection) { $("gold-error").textContent = "select steps first"; return; }
+    this.save([...this.segments, { ...this.selection, label: $("gold-label").value }]);
+    this.selection = null;
+  }
+
+  async save(segments) {
+    const answer = await persist("PUT", `/api/sessions/${this.session}/segments`, { segments });
+    $("gold-error").textContent = answer.status === 200 ? "" : answer.data.error;
+    this.shown = "";
+    await this.refresh();
+  }
+}

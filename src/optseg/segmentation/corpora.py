@@ -216,7 +216,11 @@ def read_log_corpus(path) -> Corpus:
     """Sessions as sequences of action names; gold from the ``segment`` column where every row has one."""
     from ..logs import read_log
 
-    log = read_log(path)
+    return log_corpus(read_log(path), path)
+
+
+def log_corpus(log, path="<log>") -> Corpus:
+    """A :class:`~optseg.logs.DemoLog` already in memory as a corpus."""
     names = log.domain.action_names
     cuts = log.offsets
     sequences = [[names[a] for a in log.action[a0:a1]] for a0, a1 in zip(cuts[:-1], cuts[1:])]

@@ -13,7 +13,8 @@ import numpy as np
 from .rules import absolute_threshold, below, local_minima, paper_threshold
 from .transitions import MEASURES, TransitionModel, flatten, join_with_marker, within_pairs
 
-RULES = ("paper", "absolute", "relative")
+RULES = ("paper", "absolute", "relative", "bidirectional")
+PAIRED_MEASURES = ("ftp", "btp")   # what the bidirectional rule reads, whatever ``measure`` says
 
 
 @dataclass(frozen=True)
@@ -63,8 +64,11 @@ class Segmenter:
     """Transitional-statistics segmentation.
 
     ``rule``: ``paper`` (boundary iff the pair's measure is below the mean of each symbol's best successor),
-    ``absolute`` (iff at or below the mean over seen pair types), ``relative`` (iff a strict local minimum).
-    ``measure``: ``ftp``, ``btp`` or ``mi``.  ``edge_marker``: join sequences with a marker, so that
+    ``absolute`` (iff at or below the mean over seen pair types), ``relative`` (iff a strict local minimum),
+    ``bidirectional`` (ours: iff a strict local minimum of forward *or* of backward TP — a word-final unit
+    predicts its successor poorly, a word-initial one is poorly predicted by its predecessor, and the two
+    dips may fall on neighbouring pairs, which lets one-unit words through; it reads ftp and btp and
+    ignores ``measure``).  ``measure``: ``ftp``, ``btp`` or ``mi``.  ``edge_marker``: join sequences with a marker, so that
     sequence edges enter the counts and the neighbours of the first and last pairs (the convention of
     bootphon/wordseg; default off: counts never cross a sequence edge).  ``min_count``: pool symbols seen
     fewer times than this into one rare symbol, so that one-off symbols do not get confident
@@ -96,15 +100,12 @@ class Segmenter:
     def values(self, sequences) -> list[np.ndarray]:
         """The measure of every neighbouring pair, per sequence."""
         stream, valid, inner, lengths = self._stream(sequences)
-        values = self.model.measure(self.measure)[stream[:-1], stream[1:]]
-        return np.split(values[inner], np.cumsum(lengths - 1)[:-1])
+        return np.split(self._pairs(self.measure, stream)[inner], np.cumsum(lengths - 1)[:-1])
 
     def boundaries(self, sequences) -> list[np.ndarray]:
         """Per sequence, ``out[k]`` is True where a boundary falls between symbols ``k`` and ``k+1``."""
         stream, valid, inner, lengths = self._stream(sequences)
-        values = self.model.measure(self.measure)[stream[:-1], stream[1:]]
-        flags = self._rule(values, valid)
-        return np.split(flags[inner], np.cumsum(lengths - 1)[:-1])
+        return np.split(self._flags(stream, valid)[inner], np.cumsum(lengths - 1)[:-1])
 
     def segment(self, sequences) -> list[list[list]]:
         """Each sequence as a list of segments (lists of its symbols)."""
@@ -116,7 +117,7 @@ class Segmenter:
         return out
 
     def threshold(self) -> float | None:
-        """The fitted threshold of the threshold rules (None for the relative rule)."""
+        """The fitted threshold of the threshold rules (None for the others)."""
         self._require_fitted()
         if self.rule == "paper":
             rows = np.ones(self.model.n_symbols, dtype=bool)
@@ -127,7 +128,14 @@ class Segmenter:
             return absolute_threshold(self.model, self.measure)
         return None
 
-    def _rule(self, values: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    def _pairs(self, measure: str, stream: np.ndarray) -> np.ndarray:
+        return self.model.measure(measure)[stream[:-1], stream[1:]]
+
+    def _flags(self, stream: np.ndarray, valid: np.ndarray) -> np.ndarray:
+        if self.rule == "bidirectional":
+            forward, backward = (local_minima(self._pairs(name, stream), valid) for name in PAIRED_MEASURES)
+            return forward | backward
+        values = self._pairs(self.measure, stream)
         if self.rule == "relative":
             return local_minima(values, valid)
         return below(values, self.threshold(), inclusive=self.rule == "absolute") & valid

@@ -1,0 +1,228 @@
+"""The studio's SQLite store and its export: real SQLite files, real logs, the real reproduce pipeline."""
+from __future__ import annotations
+
+import json
+import sqlite3
+
+import numpy as np
+import pytest
+
+from optseg.cli import main
+from optseg.domains.tabletop import NON_MOTION, START, TABLETOP
+from optseg.errors import InputError
+from optseg.logs import read_log, write_log
+from optseg.simulate import NO_NOISE, ParticipantModel, segment_label, simulate_test, simulate_training
+from optseg.studio.analysis import analyse
+from optseg.studio.store import Conflict, NotFound, Store, instruction_order
+
+code = TABLETOP.action_code
+
+
+class Clock:
+    """Seconds that only move when the test says so."""
+
+    def __init__(self, now=1000.0):
+        self.now = now
+
+    def __call__(self):
+        return self.now
+
+
+@pytest.fixture
+def store(tmp_path):
+    s = Store(tmp_path / "studio.sqlite", clock=Clock())
+    yield s
+    s.close()
+
+
+def started(store, participant="P01", kind="training", **kw):
+    session = store.create_session(participant, kind, **kw)
+    return store.start(session["id"])["id"]
+
+
+def rows(path):
+    with sqlite3.connect(path) as db:
+        return db.execute("SELECT step, action, attempted, state_before, state_after, reason FROM events "
+                          "ORDER BY session_id, step").fetchall()
+
+
+def test_attempts_follow_the_domain_and_inapplicable_ones_become_nonmotion(store):
+    sid = started(store)
+    attempts = ["Stacking(BlueBlock1)", "Moving(BlueBlock3)", "Stacking(BlueBlock2)", "Unstacking(BlueBlock1)"]
+    for step, name in enumerate(attempts):
+        store.append_event(sid, step, code(name))
+    apart, one, tower = START, START + 9, START + 27          # (apart|1on3|tower, square, covered)
+    assert rows(store.path) == [
+        (0, 0, 0, apart, one, None),
+        (1, NON_MOTION, 6, one, one, "Moving(BlueBlock3) is not applicable in 1on3|square|covered"),
+        (2, 1, 1, one, tower, None),
+        (3, NON_MOTION, 2, tower, tower, "Unstacking(BlueBlock1) is not applicable in tower|square|covered"),
+    ]
+    assert store.session(sid)["state"] == tower
+
+
+def test_a_repeated_request_returns_the_stored_row_and_other_steps_conflict(store):
+    sid = started(store)
+    first, new = store.append_event(sid, 0, 0, x=10.0, y=20.0)
+    again, new_again = store.append_event(sid, 0, 0, x=10.0, y=20.0)
+    assert (new, new_again) == (True, False) and again == first
+    with pytest.raises(Conflict, match="already recorded; the next step is 1"):
+        store.append_event(sid, 0, 1)
+    with pytest.raises(Conflict, match="skips ahead"):
+        store.append_event(sid, 5, 1)
+    assert store.count_events() == 1
+
+
+def test_events_need_a_running_session_and_the_training_timer_ends_it(tmp_path):
+    clock = Clock()
+    store = Store(tmp_path / "s.sqlite", clock=clock)
+    sid = store.create_session("P01", "training", duration_s=60)["id"]
+    with pytest.raises(Conflict, match="has not started"):
+        store.append_event(sid, 0, 0)
+    store.start(sid)
+    clock.now += 59.5
+    event, _ = store.append_event(sid, 0, 0)
+    assert event.t == 59.5
+    clock.now += 1.0
+    with pytest.raises(Conflict, match="time of session 1 is up"):
+        store.append_event(sid, 1, 1)
+    session = store.session(sid)
+    assert session["ended"] == session["started"] + 60 and len(session["events"]) == 1
+    with pytest.raises(NotFound):
+        store.append_event(99, 0, 0)
+    test = started(store, "P01", "test")
+    store.end(test)
+    with pytest.raises(Conflict, match="has ended"):
+        store.append_event(test, 0, 0)
+    assert store.count_events() == 1
+    store.close()
+
+
+def test_wal_mode_and_committed_rows_survive_reopening(tmp_path):
+    path = tmp_path / "s.sqlite"
+    store = Store(path)
+    sid = started(store)
+    store.append_event(sid, 0, 0)
+    # A second connection (another process would see the same) reads the committed row at once.
+    with sqlite3.connect(path) as db:
+        assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        assert db.execute("SELECT COUNT(*) FROM events").fetchone()[0] == 1
+    store.close()
+    reopened = Store(path)
+    assert reopened.session(sid)["state"] == START + 9
+    reopened.append_event(sid, 1, 1)
+    assert reopened.count_events() == 2
+    reopened.close()
+
+
+def test_instruction_order_is_a_seeded_permutation_of_the_17_primitives(store):
+    assert instruction_order(7) == instruction_order(7)
+    assert sorted(instruction_order(7)) == list(range(17))
+    orders = {tuple(instruction_order(seed)) for seed in range(20)}
+    assert len(orders) == 20
+    a = store.create_session("P01", "training")
+    b = store.create_session("P02", "training")
+    assert a["seed"] == 1 and b["seed"] == 2            # default seed: the session id, so the order is recorded
+    assert a["instruction_order"] == [TABLETOP.action_names[c] for c in instruction_order(1)]
+    assert store.create_session("P03", "test")["instruction_order"] == []
+
+
+def test_bad_sessions_and_segments_are_refused_without_writing(store):
+    for participant, kind, message in [("", "training", "participant"), ("../x", "training", "participant"),
+                                       ("P01", "practice", "kind")]:
+        with pytest.raises(InputError, match=message):
+            store.create_session(participant, kind)
+    assert store.sessions() == []
+    sid = started(store, kind="test")
+    for step, name in enumerate(["Stacking(BlueBlock1)", "Stacking(BlueBlock2)", "Unhanging(GreenSquare)"]):
+        store.append_event(sid, step, code(name))
+    store.set_segments(sid, [{"first": 0, "last": 1, "label": "Stack"}])
+    for bad, message in [([{"first": 0, "last": 1, "label": "Stack"}, {"first": 1, "last": 2, "label": "Exchange"}],
+                          "overlap"),
+                         ([{"first": 2, "last": 3, "label": "Exchange"}], "outside"),
+                         ([{"first": 0, "last": 0, "label": "Jump"}], "label must be one of"),
+                         ([{"first": 0, "last": 0}], "exactly first, last and label"),
+                         ([{"first": True, "last": 0, "label": "Stack"}], "integers")]:
+        with pytest.raises(InputError, match=message):
+            store.set_segments(sid, bad)
+    assert store.session(sid)["segments"] == [{"first": 0, "last": 1, "label": "Stack"}]
+
+
+def replay(store, log, kind, participant_of=lambda name: name):
+    """Perform every row of ``log`` through the store, as the page would; gold segments as the researcher would."""
+    for name in log.session_ids:
+        rows_ = log.select([name])
+        sid = started(store, participant_of(name), kind)
+        for step, action in enumerate(rows_.action):
+            store.append_event(sid, step, int(action))
+        if kind == "test":
+            labels = [segment_label(s) for s in rows_.segment]
+            cuts = np.flatnonzero(rows_.segment[1:] != rows_.segment[:-1]) + 1
+            bounds = zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(rows_)]]))
+            store.set_segments(sid, [{"first": int(a), "last": int(b) - 1, "label": labels[a]} for a, b in bounds])
+
+
+def test_export_of_replayed_participants_reproduces_their_logs_and_feeds_reproduce(tmp_path, capsys):
+    train = simulate_training(3, seed=4, model=ParticipantModel(noise=NO_NOISE))
+    test = simulate_test()
+    db = tmp_path / "studio.sqlite"
+    store = Store(db)
+    replay(store, train, "training")
+    replay(store, test, "test")
+    exported = store.log("training")
+    assert exported.session_ids == ["P01/1", "P02/2", "P03/3"]
+    for column in ("action", "state_before", "state_after"):
+        np.testing.assert_array_equal(getattr(exported, column), getattr(train, column))
+    assert set(exported.source) == {"studio"}
+    gold = store.log("test")
+    np.testing.assert_array_equal(gold.action, test.action)
+    np.testing.assert_array_equal(gold.segment, test.segment)        # "<k>:<label>", numbered per session
+    store.close()
+
+    for suffix in ("csv", "jsonl", "parquet"):
+        out = tmp_path / f"demos.{suffix}"
+        assert main(["studio", "export", "--db", str(db), "--out", str(out)]) == 0
+        back = read_log(out)
+        assert back.records() == exported.records()
+    assert main(["studio", "export", "--db", str(db), "--kind", "test", "--out", str(tmp_path / "test.csv")]) == 0
+    capsys.readouterr()
+    code_ = main(["reproduce", "--demos", str(tmp_path / "demos.csv"), "--test", str(tmp_path / "test.csv"),
+                  "--quick", "--seeds", "2", "--out", str(tmp_path / "out")])
+    assert code_ == 0
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert results["data"]["participants"] == 3 and results["data"]["test_subjects"] == ["T1/4", "T2/5"]
+    assert results["data"]["training_primitives"] == len(train)
+
+
+def test_export_refuses_what_it_cannot_write_and_leaves_nothing(tmp_path, capsys):
+    db = tmp_path / "studio.sqlite"
+    Store(db).close()
+    out = tmp_path / "demos.csv"
+    assert main(["studio", "export", "--db", str(db), "--out", str(out)]) == 2
+    assert "no training events to export yet" in capsys.readouterr().err
+    assert main(["studio", "export", "--db", str(tmp_path / "missing.sqlite"), "--out", str(out)]) == 2
+    assert "no such database" in capsys.readouterr().err
+    (tmp_path / "junk.sqlite").write_bytes(b"not sqlite at all, just bytes" * 10)
+    assert main(["studio", "export", "--db", str(tmp_path / "junk.sqlite"), "--out", str(out)]) == 2
+    assert "not a studio database" in capsys.readouterr().err
+    assert main(["studio", "export", "--db", str(db), "--out", str(tmp_path / "demos.xlsx")]) == 2
+    assert "unknown log format" in capsys.readouterr().err
+    assert not out.exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".demos")]
+
+
+def test_analysis_on_a_hand_checked_session(store):
+    sid = started(store)
+    ids = [1, 2, 4, 3, 1, 2, 10, 9]
+    for step, number in enumerate(ids):
+        store.append_event(sid, step, code(number))
+    result = analyse(store, sid, "P01")
+    counts = np.array(result["aggregate"]["counts"])
+    assert counts.sum() == 7 and counts[0, 1] == 2 and counts[1, 3] == 1 and counts[1, 9] == 1
+    # Rows seen: 1, 2, 3, 4, 10 with maxima 1, .5, 1, 1, 1 → threshold 0.9; only the two 0.5 transitions cut.
+    assert result["aggregate"]["threshold"] == 0.9
+    assert result["participant"]["counts"] == result["aggregate"]["counts"]
+    seg = result["segmentation"]
+    assert seg["boundaries"] == [False, True, False, False, False, True, False]
+    assert seg["segments"] == [[1, 2], [4, 3, 1, 2], [10, 9]]
+    assert result["options"] == [] and result["options_note"] is None     # every segment seen once < support 2
+    assert analyse(store, sid, "nobody")["participant"]["transitions"] == 0

@@ -1,0 +1,201 @@
+"""The studio's JSON API against a real server in a subprocess: bad requests get a 4xx with a message and
+write nothing; only the studio's own files are served; a client that vanishes mid-request does no harm."""
+from __future__ import annotations
+
+import socket
+import sqlite3
+import subprocess
+import sys
+import time
+
+import httpx
+import pytest
+
+from optseg.logs import read_log
+from optseg.studio.app import MAX_BODY
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class StudioServer:
+    """``optseg studio`` in a subprocess, so a test can kill it and start it again on the same port."""
+
+    def __init__(self, db, port=None):
+        self.db, self.port, self.proc = db, port or free_port(), None
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def start(self) -> StudioServer:
+        self.proc = subprocess.Popen([sys.executable, "-m", "optseg.cli", "studio", "--port", str(self.port),
+                                      "--db", str(self.db)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"the studio exited: {self.proc.stderr.read().decode()}")
+            try:
+                if httpx.get(f"{self.url}/api/domain", timeout=1).status_code == 200:
+                    return self
+            except httpx.TransportError:
+                time.sleep(0.1)
+        raise RuntimeError("the studio did not answer within 20 s")
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait()
+        self.proc.stderr.close()
+
+    def events(self) -> list[tuple]:
+        with sqlite3.connect(self.db) as db:
+            return db.execute("SELECT session_id, step, action, attempted, state_before, state_after FROM events "
+                              "ORDER BY session_id, step").fetchall()
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = StudioServer(tmp_path_factory.mktemp("api") / "studio.sqlite").start()
+    yield s
+    s.kill()
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=10) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def running(client):
+    """A started training session with one event, step 0."""
+    sid = client.post("/api/sessions", json={"participant": "API", "kind": "training"}).json()["id"]
+    assert client.post(f"/api/sessions/{sid}/start").status_code == 200
+    assert client.post("/api/events", json={"session": sid, "step": 0, "action": 1}).status_code == 201
+    return sid
+
+
+def sessions(client) -> list[tuple]:
+    """What a request could change about the sessions (not the running clock)."""
+    return [(s["id"], s["participant"], s["kind"], s["state"], s["ended"], s["n_events"])
+            for s in client.get("/api/sessions").json()]
+
+
+def raw(server, data: bytes, read=True) -> bytes:
+    """Send bytes as they are (no client-side normalisation of the path) and return the reply."""
+    with socket.create_connection(("127.0.0.1", server.port), timeout=5) as s:
+        s.sendall(data)
+        if not read:
+            return b""
+        reply = b""
+        while chunk := s.recv(65536):
+            reply += chunk
+        return reply
+
+
+def test_session_and_event_round_trip(client, running):
+    answer = client.post("/api/events", json={"session": running, "step": 1, "action": "Stacking(BlueBlock2)",
+                                              "x": 12.5, "y": 40})
+    assert answer.status_code == 201
+    body = answer.json()
+    assert body["event"]["action"] == "Stacking(BlueBlock2)" and body["state_name"] == "tower|square|covered"
+    assert body["replayed"] is False
+    again = client.post("/api/events", json={"session": running, "step": 1, "action": "Stacking(BlueBlock2)",
+                                             "x": 12.5, "y": 40})
+    assert again.status_code == 200 and again.json()["replayed"] is True
+    session = client.get(f"/api/sessions/{running}").json()
+    assert [e["action_id"] for e in session["events"]] == [1, 2] and session["state"] == 30
+    assert answer.headers["x-content-type-options"] == "nosniff"
+    assert "default-src 'self'" in answer.headers["content-security-policy"]
+
+
+BIG = b'{"session": 1, "step": 1, "action": 1, "reason": "' + b"x" * MAX_BODY + b'"}'
+
+
+@pytest.mark.parametrize("method, path, body, headers, status, message", [
+    ("POST", "/api/events", {"session": "S", "step": 1, "action": "Flying(Pig)"}, None, 422, "unknown action 'Flying(Pig)'"),
+    ("POST", "/api/events", {"session": "S", "step": 1, "action": 19}, None, 422, "unknown action 19"),
+    ("POST", "/api/events", b'{"session": 1, "step": 1, "action": 1', None, 400, "malformed JSON"),
+    ("POST", "/api/events", b'[1, 2, 3]', None, 400, "must be a JSON object"),
+    ("POST", "/api/events", b'{"session": 1, "step": NaN, "action": 1}', None, 400, "NaN is not allowed"),
+    ("POST", "/api/events", b'\xff\xfe{}', None, 400, "malformed JSON"),
+    ("POST", "/api/events", BIG, None, 413, f"larger than {MAX_BODY} bytes"),
+    ("POST", "/api/events", {"session": "S", "step": 1, "action": 2}, {"content-type": "text/plain"}, 415, "application/json"),
+    ("POST", "/api/events", {"session": 999, "step": 0, "action": 1}, None, 404, "no session 999"),
+    ("POST", "/api/events", {"session": "S", "step": "1", "action": 1}, None, 422, "'step' has the wrong type"),
+    ("POST", "/api/events", {"session": "S", "step": True, "action": 1}, None, 422, "'step' has the wrong type"),
+    ("POST", "/api/events", {"session": "S", "action": 1}, None, 422, "missing field 'step'"),
+    ("POST", "/api/events", {"session": "S", "step": 1, "action": 1, "user": "x"}, None, 422, "unknown field 'user'"),
+    ("POST", "/api/events", {"session": "S", "step": 1, "action": 1, "x": -5}, None, 422, "'x' must lie in"),
+    ("POST", "/api/events", {"session": "S", "step": 7, "action": 1}, None, 409, "skips ahead"),
+    ("POST", "/api/events", {"session": "S", "step": 0, "action": 2}, None, 409, "already recorded"),
+    ("POST", "/api/sessions", {"participant": "x'); DROP TABLE events; --", "kind": "test"}, None, 422, "participant"),
+    ("POST", "/api/sessions", {"participant": "P9", "kind": "nap"}, None, 422, "kind must be one of"),
+    ("POST", "/api/sessions", {"participant": "P9", "kind": "training", "duration_s": 0}, None, 422, "duration_s"),
+    ("GET", "/api/sessions/999", None, None, 404, "no session 999"),
+    ("PUT", "/api/sessions/S/segments", {"segments": [{"first": 0, "last": 4, "label": "Stack"}]}, None, 422, "outside"),
+    ("GET", "/api/export?format=xlsx", None, None, 422, "format must be one of"),
+    ("GET", "/api/analysis?session=1;DROP", None, None, 422, "session must be a session id"),
+])
+def test_bad_requests_get_a_4xx_with_a_message_and_write_nothing(server, client, running, method, path, body,
+                                                                 headers, status, message):
+    path = path.replace("/S/", f"/{running}/")
+    if isinstance(body, dict) and body.get("session") == "S":
+        body = body | {"session": running}
+    before = (server.events(), sessions(client))
+    content = body if isinstance(body, bytes) else None
+    answer = client.request(method, path, json=body if isinstance(body, dict) else None, content=content,
+                            headers=headers or ({"content-type": "application/json"} if content else None))
+    assert answer.status_code == status
+    assert message in answer.json()["error"]
+    assert (server.events(), sessions(client)) == before
+
+
+@pytest.mark.parametrize("target", [b"/static/../store.py", b"/static/..%2fstore.py", b"/static/%2e%2e/app.py",
+                                    b"/static//etc/passwd", b"/../../etc/passwd", b"/static/"])
+def test_only_the_studios_own_static_files_are_served(server, target):
+    reply = raw(server, b"GET " + target + b" HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+    status = reply.split(b"\r\n", 1)[0]
+    assert b" 404 " in status + b" ", status
+    assert b"import" not in reply and b"root:" not in reply
+
+
+def test_the_page_and_its_scripts_are_served(client):
+    page = client.get("/")
+    assert page.status_code == 200 and '<script type="module" src="/static/studio.js">' in page.text
+    script = client.get("/static/tabletop.js")
+    assert script.status_code == 200 and script.headers["content-type"].startswith("text/javascript")
+
+
+def test_another_host_name_is_refused(client):
+    answer = client.get("/api/sessions", headers={"host": "attacker.example"})
+    assert answer.status_code == 400
+
+
+def test_a_client_that_disconnects_mid_request_leaves_no_row_and_the_server_answering(server, client, running):
+    before = server.events()
+    head = (f"POST /api/events HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+            f"Content-Length: 200\r\n\r\n").encode()
+    raw(server, head + b'{"session": %d, "step": 2, "act' % running, read=False)     # body cut off, then gone
+    raw(server, b"GET /api/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\n", read=False)   # headers cut off
+    raw(server, b"", read=False)
+    time.sleep(0.2)
+    assert server.events() == before
+    step = len(before)
+    answer = client.post("/api/events", json={"session": running, "step": step, "action": "NonMotion",
+                                              "reason": "hand jitter"})
+    assert answer.status_code == 201 and answer.json()["event"]["reason"] == "hand jitter"
+
+
+def test_export_endpoint_writes_a_valid_log(client, running, tmp_path):
+    answer = client.get("/api/export", params={"kind": "training", "format": "csv"})
+    assert answer.status_code == 200
+    assert answer.headers["content-disposition"] == 'attachment; filename="studio-training.csv"'
+    path = tmp_path / "demos.csv"
+    path.write_bytes(answer.content)
+    log = read_log(path)
+    assert log.session_ids == [f"API/{running}"] and log.domain.action_ids[log.action[0]] == 1
+    assert client.get("/api/export", params={"kind": "test"}).status_code == 422     # no test events yet

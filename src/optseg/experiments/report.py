@@ -67,7 +67,60 @@ def _segmentation_section(out, results) -> str:
             + table(["model", "threshold", *[f"F1 {x}" for x in s["subjects"]]], rows))
 
 
-SECTIONS = [_data_section, _segmentation_section]
+def _options_section(out, results) -> str:
+    o = results["options"]
+    rows = [[label, o["by_label"].get(label, 0), o["paper_by_label"].get(label, "—")]
+            for label in [*PAPER_OPTION_COUNTS, "other"]]
+    rows.append(["total", o["count"], sum(PAPER_OPTION_COUNTS.values())])
+    return ("<h2>3. Options from segments</h2>"
+            "<p>Every segment of two or more primitives of the aggregate training data, with the state before "
+            "its first and after its last primitive, deduplicated on (initial state, sequence) and kept when "
+            f"seen at least {o['min_support']} times. A Stack can start in any of 9 green × pink contexts, so "
+            "the count depends on the support threshold; the paper does not state one.</p>"
+            + table(["high-level action", "options (ours)", "options (paper)"], rows))
+
+
+def _fmt_summary(s) -> str:
+    if s["iqm"] != s["iqm"]:
+        return f"— ({s['failed_fits']} failed)"
+    tail = f", {s['failed_fits']} failed" if s["failed_fits"] else ""
+    return f"{s['iqm']:.1f} [{s['ci95'][0]:.1f}, {s['ci95'][1]:.1f}]{tail}"
+
+
+def _learning_section(out, results) -> str:
+    L = results["learning"]
+    p = L["params"]
+    rows = []
+    for method, by_gamma in L["convergence_rate"].items():
+        for g, rate in by_gamma.items():
+            paper = PAPER_TABLE_IV.get(method, {}).get(g)
+            rows.append([method, g, "—" if paper is None else f"{paper:.4f}", _fmt_summary(rate),
+                         f"{L['mean_curve_fit'][method][g]['rate']:.1f}", f"{L['fit_r2'][method][g]:.2f}",
+                         _fmt_summary(L["episodes_to_optimal"][method][g]), _fmt_summary(L["auc"][method][g]),
+                         f"{L['discovery_steps'][method][g]:.0f}", f"{L['learning_steps'][method][g]:.0f}"])
+    prob = L["probability_faster"]
+    prob_rows = [[pair, *[f"{v:.2f}" for v in by_gamma.values()]] for pair, by_gamma in prob.items()]
+    gammas = list(next(iter(prob.values())).keys()) if prob else []
+    return ("<h2>4. Learning with primitives and options (Fig. 4, Fig. 5, Table IV)</h2>"
+            f"<p>P(s,a,s') estimated from the aggregate demonstrations; R = +20 entering the goal, −1 otherwise. "
+            f"Q-learning (17 primitives) and SMDP Q-learning (primitives + options), α = {p['alpha']}, "
+            f"ε = {p['epsilon']}, Q₀ = {p['q_init']}, {p['episodes']} episodes from random non-goal states, "
+            f"{p['seeds']} seeds per cell. After each episode: the greedy policy's expected total reward from the "
+            f"start state, computed exactly from the model (cap {p['eval_cap']} steps); optimum "
+            f"{L['optimal_return']:.2f}. Convergence rate = 1/c of y = a − b·exp(−c·x) fitted per seed: IQM "
+            "[95% bootstrap interval]; failed fits are counted. Episodes-to-optimal: first episode after which the "
+            "greedy return stays within 0.5 of the optimum. AUC: mean gap to the optimum over all episodes (closer "
+            "to 0 is better). Discovery steps: environment steps spent finding the options before learning "
+            f"(the human-like options cost {p['demonstration_steps']} demonstrated primitives instead).</p>"
+            + table(["method", "γ", "paper 1/c", "1/c per seed (IQM [CI])", "1/c of mean curve", "median R²",
+                     "episodes to optimal", "AUC", "discovery steps", "learning steps"], rows)
+            + "<p>Probability that a seed of the first method converges faster (smaller 1/c) than a seed of the "
+            "second:</p>" + table(["pair", *[f"γ = {g}" for g in gammas]], prob_rows)
+            + figure(out, "fig4_learning_curves.png", "Fig. 4: greedy return per episode, mean over seeds with 95% band, and the fitted curve")
+            + figure(out, "fig5_comparison.png", "Fig. 5: bottleneck options; the three fitted curves; and all three against environment steps"))
+
+
+SECTIONS = [_data_section, _segmentation_section, _options_section, _learning_section]
 
 
 def write_report(out, results) -> None:

@@ -5,8 +5,9 @@ options from the state space instead of from people.
    N = 1,000), counting every visit of every state; a run's own start is not counted for it.
 2. The bottleneck ``s_b`` = argmax_s n(s) over states other than the starts' own and the goal (ties: lowest
    index); already-chosen bottlenecks are excluded, and optionally their neighbours.
-3. n(s, s_b) = visits of s on the episodes that pass through s_b; the initiation set is
-   {s : n(s, s_b) > mean_s n(s, s_b)}.
+3. n(s, s_b) = visits of s on the episodes that pass through s_b (anywhere on them, as the seed words it;
+   Stolle & Precup count only the states before s_b); the initiation set is
+   {s : n(s, s_b) > mean_s n(s, s_b)}, without s_b and the goal.
 4. The option's policy is learned by Q-learning with s_b as the goal, from its initiation set; it runs closed
    loop and terminates at s_b or on leaving the initiation set.
 5. Repeat from 2 until ``max_options`` or until no visited state is left.
@@ -88,7 +89,7 @@ def discover_bottleneck_options(mdp: TabularMDP, gamma: float, seed: int,
         through = visits[:, s_b] > 0
         n_sb = visits[through].sum(axis=0)
         members = n_sb > n_sb.mean()
-        members[s_b] = False
+        members[[s_b, mdp.goal]] = False     # no option starts at its subgoal or at the terminal goal
         if not members.any():
             continue
         run = run_learning(mdp, None, gamma, int(rng.integers(2**62)), policy_learning,

@@ -1,0 +1,112 @@
+"""Demonstration logs: round trips in every format and one clear error per kind of bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from optseg.cli import main
+from optseg.errors import InputError
+from optseg.logs import read_log, write_log
+from optseg.simulate import simulate_test, simulate_training
+
+
+@pytest.fixture(scope="module")
+def small_log():
+    return simulate_training(participants=2, seed=3)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".jsonl", ".parquet"])
+def test_round_trip(tmp_path, small_log, suffix):
+    path = tmp_path / f"demo{suffix}"
+    write_log(small_log, path)
+    back = read_log(path)
+    for name in ("session", "step", "action", "state_before", "state_after", "source", "segment"):
+        assert np.array_equal(getattr(back, name), getattr(small_log, name)), name
+    assert np.allclose(back.t, small_log.t, atol=1e-3)
+
+
+def test_round_trip_with_segments(tmp_path):
+    test = simulate_test()
+    write_log(test, tmp_path / "t.jsonl")
+    assert list(read_log(tmp_path / "t.jsonl").segment) == list(test.segment)
+
+
+def test_action_by_name_or_number_and_sessions_grouped(tmp_path):
+    path = tmp_path / "mixed.csv"
+    path.write_text("session,step,action\nA,0,1\nB,0,Hanging(GreenSquare)\nA,1,Stacking(BlueBlock2)\nB,1,18\n")
+    log = read_log(path)
+    assert list(log.session) == ["A", "A", "B", "B"]
+    assert [int(a) + 1 for a in log.action] == [1, 2, 8, 18]
+    assert [list(s + 1) for s in log.sequences()] == [[1, 2], [8, 18]]
+
+
+BAD = [
+    ("session,action\nA,1\n", "column 'step'", "missing column"),
+    ("session,step,action\nA,0,Flying(Pig)\n", "row 1, column 'action'", "unknown action"),
+    ("session,step,action\nA,0,1\nA,x,2\n", "row 2, column 'step'", "expected an integer"),
+    ("session,step,action\nA,0,1\nA,0,2\n", "row 2, column 'step'", "repeats"),
+    ("session,step,action\nA,0,1\nA,2,2\n", "row 2, column 'step'", "skips"),
+    ("session,step,action,state_before,state_after\nA,0,3,apart|square|covered,apart|square|covered\n",
+     "row 1, column 'state_before'", "not applicable"),
+    ("session,step,action,state_before,state_after\nA,0,1,0,9\nA,1,2,0,18\n", "row 2, column 'state_before'",
+     "differs from the previous row"),
+    ("session,step,action,state_before\nA,0,1,99\n", "row 1, column 'state_before'", "unknown state"),
+    ("session,step,action\n", "", "no rows"),
+    ("", "column 'session'", "missing column"),
+]
+
+
+@pytest.mark.parametrize("text,where,what", BAD)
+def test_bad_input_names_file_row_column(tmp_path, text, where, what):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        read_log(path)
+    assert str(path) in str(err.value) and where in str(err.value) and what in str(err.value)
+
+
+def test_bad_jsonl_and_parquet_and_unreadable(tmp_path):
+    (tmp_path / "a.jsonl").write_text('{"session": "A", "step": 0, "action": 1}\n{oops\n')
+    with pytest.raises(InputError, match=r"a.jsonl, row 2: not valid JSON"):
+        read_log(tmp_path / "a.jsonl")
+    (tmp_path / "b.parquet").write_bytes(b"not parquet at all")
+    with pytest.raises(InputError, match="cannot read the file as Parquet"):
+        read_log(tmp_path / "b.parquet")
+    with pytest.raises(InputError, match="cannot read the file"):
+        read_log(tmp_path / "missing.csv")
+    with pytest.raises(InputError, match="unknown log format"):
+        read_log(tmp_path / "x.txt")
+
+
+def test_cli_bad_input_exit_2_and_no_output(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("session,step,action\nA,0,Flying(Pig)\n")
+    out = tmp_path / "out"
+    assert main(["reproduce", "--demos", str(bad), "--out", str(out), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.csv, row 1, column 'action'" in err
+    assert not (out / "results.json").exists()
+
+
+def test_simulate_is_deterministic_byte_for_byte(tmp_path):
+    cmd = [sys.executable, "-m", "optseg.cli", "simulate", "--participants", "3", "--seed", "7"]
+    for k in (1, 2):
+        subprocess.run(cmd + ["--out", str(tmp_path / f"d{k}.csv"), "--test-out", str(tmp_path / f"t{k}.csv")],
+                       check=True)
+    assert (tmp_path / "d1.csv").read_bytes() == (tmp_path / "d2.csv").read_bytes()
+    assert (tmp_path / "t1.csv").read_bytes() == (tmp_path / "t2.csv").read_bytes()
+    assert read_log(tmp_path / "d1.csv").session_ids == ["P01", "P02", "P03"]
+
+
+def test_failed_write_leaves_no_file(tmp_path, small_log, monkeypatch):
+    import csv
+
+    def explode(self, rows):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(csv.DictWriter, "writerows", explode)
+    with pytest.raises(RuntimeError):
+        write_log(small_log, tmp_path / "x.csv")
+    assert list(tmp_path.iterdir()) == []

@@ -1,0 +1,177 @@
+"""Options from segments, the learned MDP, SMDP updates by hand, evaluation and fits."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from optseg.domains import Domain
+from optseg.errors import InputError
+from optseg.logs import build_log
+from optseg.options import PolicyOption, SequenceOption, extract_options, load_options, save_options
+from optseg.options.human import high_level_label
+from optseg.rl.choices import build_choices
+from optseg.rl.evaluate import (episodes_to_optimal, fit_convergence, optimal_return, probability_faster, summarize,
+                                value_iteration)
+from optseg.rl.learn import LearningParams, run_learning
+from optseg.rl.mdp import TabularMDP
+from optseg.domains.tabletop import TABLETOP
+
+
+def chain(n=5):
+    """States 0…n-1 in a row, goal n-1; action 0 = right, action 1 = stay."""
+    table = np.array([[min(s + 1, n - 1), s] for s in range(n)])
+    return Domain("chain", tuple(map(str, range(n))), ("right", "stay"), table, 2, 0, n - 1)
+
+
+def only_choice(mdp, options, state, choice):
+    """A choice set in which ``state`` offers nothing but ``choice``."""
+    c = build_choices(options, mdp.n_states, mdp.n_actions)
+    available = c.available.copy()
+    available[state] = False
+    available[state, choice] = True
+    return dataclasses.replace(c, available=available)
+
+
+ONE_EPISODE = LearningParams(alpha=0.5, epsilon=0.0, q_init=0.0, episodes=1, cap=20)
+
+
+def test_two_step_option_to_the_goal_gives_the_discounted_sum():
+    mdp = TabularMDP.from_domain(chain(3))
+    option = SequenceOption(0, (0, 0), 2)
+    run = run_learning(mdp, only_choice(mdp, [option], 0, 2), 0.3, seed=1, params=ONE_EPISODE, start_pool=[0],
+                       evaluate_from=-1)
+    assert run.Q[0, 2] == pytest.approx(0.5 * (-1 + 0.3 * 20))
+    assert run.steps.tolist() == [2]
+
+
+def test_option_ending_short_of_the_goal_bootstraps_with_gamma_squared():
+    mdp = TabularMDP.from_domain(chain(5))
+    option = SequenceOption(0, (0, 0), 2)
+    params = dataclasses.replace(ONE_EPISODE, q_init=5.0)
+    run = run_learning(mdp, only_choice(mdp, [option], 0, 2), 0.5, seed=1, params=params, start_pool=[0],
+                       evaluate_from=-1)
+    target = -1 - 0.5 + 0.25 * 5.0                      # r1 + γ r2 + γ² max Q(s2) (still Q₀ = 5 there)
+    assert run.Q[0, 2] == pytest.approx(5.0 + 0.5 * (target - 5.0))
+
+
+@pytest.mark.parametrize("members,subgoal,expected_steps", [({0, 1}, 3, 2), ({0, 1, 2, 3}, 3, 3)])
+def test_closed_loop_option_stops_on_leaving_its_set_or_at_its_subgoal(members, subgoal, expected_steps):
+    mdp = TabularMDP.from_domain(chain(6))
+    mask = np.isin(np.arange(6), list(members))
+    option = PolicyOption(mask, np.zeros(6, dtype=np.int32), subgoal)
+    assert option.termination(subgoal) and not option.initiation(subgoal)
+    params = dataclasses.replace(ONE_EPISODE, alpha=1.0)
+    run = run_learning(mdp, only_choice(mdp, [option], 0, 2), 0.5, seed=3, params=params, start_pool=[0],
+                       evaluate_from=-1)
+    assert run.Q[0, 2] == pytest.approx(-sum(0.5 ** i for i in range(expected_steps)))
+
+
+def test_value_iteration_and_optimal_return_match_closed_forms():
+    mdp = TabularMDP.from_domain(chain(6))
+    V, Q = value_iteration(mdp, 0.5)
+    for d in range(1, 6):                    # d steps from the goal
+        closed = -(1 - 0.5 ** (d - 1)) / (1 - 0.5) + 20 * 0.5 ** (d - 1)
+        assert V[5 - d] == pytest.approx(closed)
+    assert Q[0, 1] == pytest.approx(-1 + 0.5 * V[0])
+    assert optimal_return(mdp, horizon=50) == pytest.approx(-4 + 20)
+    assert optimal_return(mdp, horizon=3) == pytest.approx(-3)
+
+
+def test_greedy_return_is_exact_and_capped():
+    mdp = TabularMDP.from_domain(chain(4))
+    good = np.zeros((4, 2))
+    good[:, 1] = -1.0                                   # prefers "right": reaches the goal in 3 steps
+    params = LearningParams(episodes=1, eval_cap=10)
+    from optseg.rl import kernels
+    from optseg.rl.learn import model_arrays
+
+    ptr, succ, prob, _ = model_arrays(mdp)
+    c = build_choices([], 4, 2)
+    args = (c.available, ptr, succ, prob, mdp.reward_next, 3, 2, c.kind, c.sequence, c.length, c.policy, c.members,
+            c.subgoal, 0, params.eval_cap)
+    assert kernels.greedy_return(good, *args) == pytest.approx(-2 + 20)
+    assert kernels.greedy_return(-good, *args) == pytest.approx(-10)      # "stay" until the cap
+
+
+def test_estimated_p_from_known_counts():
+    rows = [{"session": f"s{k}", "step": 0, "action": 1, "state_before": 0, "state_after": after}
+            for k, after in enumerate([9, 9, 18])]   # Stacking(BlueBlock1) seen twice right, once as 2on3
+    mdp = TabularMDP.from_log(build_log(rows))
+    assert mdp.P[0, 0, 9] == pytest.approx(2 / 3) and mdp.P[0, 0, 18] == pytest.approx(1 / 3)
+    assert mdp.observed.sum() == 1
+    assert mdp.P[0, 1, 0] == 1.0                                     # unobserved: no effect
+    assert TabularMDP.from_log(build_log(rows), unobserved="domain").P[0, 1, 18] == 1.0
+
+
+def segmented_log():
+    """Three sessions of Stack then Button from the start state, one with a Moving(GreenCircle) between.
+
+    T: 1→2 = 1; 2→14 = 2/3, 2→13 = 1/3; 13→14 = 1; 14→15 = 1.  Threshold = (1 + 2/3 + 1 + 1) / 4 = 0.917,
+    so boundaries fall after every 2 and the third session's tail is one segment 13-14-15."""
+    rows = []
+    for k, actions in enumerate([(1, 2, 14, 15), (1, 2, 14, 15), (1, 2, 13, 14, 15)]):
+        state = TABLETOP.start
+        for step, number in enumerate(actions):
+            after = TABLETOP.step(state, number - 1)
+            rows.append({"session": f"s{k}", "step": step, "action": number, "state_before": state,
+                         "state_after": after})
+            state = after
+    return build_log(rows)
+
+
+def test_option_extraction_dedup_support_labels():
+    log = segmented_log()
+    options = extract_options(log, min_support=1)
+    found = {(o.label, o.initial_state, tuple(a + 1 for a in o.actions), o.support) for o in options}
+    s0 = TABLETOP.start
+    after_stack = TABLETOP.state_code("tower|square|covered")
+    assert found == {("Stack", s0, (1, 2), 3), ("Button", after_stack, (14, 15), 2),
+                     ("other", after_stack, (13, 14, 15), 1)}
+    assert [o.label for o in extract_options(log, min_support=2)] == ["Stack", "Button"]
+    assert options[0].termination_state == TABLETOP.state_code("tower|square|covered")
+    assert high_level_label((11, 8)) == "Exchange" and high_level_label((2, 1)) == "other"
+    with pytest.raises(ValueError):
+        extract_options(log, min_support=0)
+
+
+def test_options_file_round_trip_and_errors(tmp_path):
+    options = extract_options(segmented_log(), min_support=1)
+    members = np.zeros(36, dtype=bool)
+    members[[0, 3]] = True
+    options.append(PolicyOption(members, np.arange(36, dtype=np.int32) % 17, 27))
+    save_options(options, TABLETOP, tmp_path / "o.json")
+    back = load_options(tmp_path / "o.json", TABLETOP)
+    assert [o for o in back if isinstance(o, SequenceOption)] == [o for o in options if isinstance(o, SequenceOption)]
+    assert np.array_equal(back[-1].initiation_set, members) and back[-1].policy(3) == 3 and back[-1].subgoal == 27
+    (tmp_path / "bad.json").write_text('{"format": "optseg-options", "version": 9, "options": []}')
+    with pytest.raises(InputError, match="unsupported options version"):
+        load_options(tmp_path / "bad.json", TABLETOP)
+
+
+def test_convergence_fit_recovers_parameters_and_fails_on_flat_lines():
+    rng = np.random.default_rng(0)
+    x = np.arange(1, 501)
+    for a, b, c in [(10, 40, 0.02), (15, 60, 0.08), (-5, 20, 0.005)]:
+        fit = fit_convergence(a - b * np.exp(-c * x) + rng.normal(0, 1.0, len(x)))
+        assert fit["ok"] and fit["c"] == pytest.approx(c, rel=0.15) and fit["a"] == pytest.approx(a, abs=1.0)
+    flat = fit_convergence(np.full(500, -50.0))
+    assert not flat["ok"] and np.isnan(flat["rate"])
+
+
+def test_episodes_to_optimal_summary_and_probability():
+    assert episodes_to_optimal([-50, 15, -50, 15, 15], 15) == 4
+    assert episodes_to_optimal([15, 15], 15) == 1
+    assert np.isnan(episodes_to_optimal([15, -50], 15))
+    s = summarize([1.0, 2.0, float("nan"), 3.0, 4.0])
+    assert s["failed_fits"] == 1 and s["iqm"] == pytest.approx(2.5) and s["ci95"][0] <= 2.5 <= s["ci95"][1]
+    assert s["per_seed"][2] is None
+    assert probability_faster(np.array([1.0, 2.0]), np.array([3.0, np.nan])) == 1.0
+    assert probability_faster(np.array([np.nan]), np.array([np.nan])) == 0.5
+
+
+def test_learning_is_reproducible_per_seed():
+    mdp = TabularMDP.from_domain(TABLETOP)
+    params = LearningParams(episodes=40)
+    a, b = run_learning(mdp, None, 0.8, 11, params), run_learning(mdp, None, 0.8, 11, params)
+    assert np.array_equal(a.Q, b.Q) and np.array_equal(a.returns, b.returns)
+    assert not np.array_equal(a.Q, run_learning(mdp, None, 0.8, 12, params).Q)

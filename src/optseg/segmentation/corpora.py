@@ -33,6 +33,14 @@ PHASES = ("prep", "core", "post")
 _PHASE = re.compile(r"^(?P<action>.+)_(?P<phase>prep|core|post)$")
 
 
+class LineError(InputError):
+    """Bad input located by the line of a text corpus (``row`` holds the 1-based line number)."""
+
+    def __init__(self, message: str, path, line: int):
+        super().__init__(message, path, line)
+        self.args = (f"{path}, line {line}: {message}",)
+
+
 @dataclass(frozen=True)
 class Corpus:
     """``sequences[k]`` are the units of utterance ``k``, ``gold[k]`` its boundary flags (one between each
@@ -94,7 +102,7 @@ def _lines(path) -> list[tuple[int, str]]:
         raise InputError("the file has no utterances", path)
     for number, line in enumerate(lines, start=1):
         if not line.strip():
-            raise InputError("a blank line has no units", path, number)
+            raise LineError("a blank line has no units", path, number)
     return list(enumerate(lines, start=1))
 
 
@@ -135,33 +143,33 @@ def read_tagged(path, unit: str = "phone") -> Corpus:
 def _tagged_words(tokens, path, number) -> list[list[tuple[str, bool]]]:
     """Words as lists of (phone, ends a syllable)."""
     if not [t for t in tokens if t not in (SYLLABLE, WORD)]:
-        raise InputError("no units on this line", path, number)
+        raise LineError("no units on this line", path, number)
     if tokens[-1] != WORD:
-        raise InputError(f"the line does not end with {WORD}", path, number)
+        raise LineError(f"the line does not end with {WORD}", path, number)
     if tokens[0] == SYLLABLE:
-        raise InputError(f"the line begins with {SYLLABLE}", path, number)
+        raise LineError(f"the line begins with {SYLLABLE}", path, number)
     words, word = [], []
     for token in tokens:
         if token == WORD:
             if not word:
-                raise InputError(f"an empty word ({WORD} with no phone before it)", path, number)
+                raise LineError(f"an empty word ({WORD} with no phone before it)", path, number)
             words.append(word)
             word = []
         elif token == SYLLABLE:
             if not word or word[-1][1]:
-                raise InputError(f"an empty syllable ({SYLLABLE} with no phone before it)", path, number)
+                raise LineError(f"an empty syllable ({SYLLABLE} with no phone before it)", path, number)
             word[-1] = (word[-1][0], True)
         else:
             word.append((token, False))
     if SYLLABLE in tokens and not all(word[-1][1] for word in words):
-        raise InputError(f"a word does not end with {SYLLABLE}", path, number)
+        raise LineError(f"a word does not end with {SYLLABLE}", path, number)
     return words
 
 
 def _syllables(word, path, number) -> list[str]:
     """A word's syllables, each its phones joined by spaces."""
     if not word[-1][1]:
-        raise InputError(f"syllable units need {SYLLABLE} tags: a word does not end with {SYLLABLE}", path, number)
+        raise LineError(f"syllable units need {SYLLABLE} tags: a word does not end with {SYLLABLE}", path, number)
     syllables, current = [], []
     for phone, ends in word:
         current.append(phone)
@@ -200,7 +208,7 @@ def read_words(path, unit_sep: str | None = None) -> Corpus:
     for number, line in _lines(path):
         words = [list(word) if unit_sep is None else word.split(unit_sep) for word in line.split()]
         if any("" in word for word in words):
-            raise InputError(f"an empty unit (two {unit_sep!r} in a row, or one at a word's edge)", path, number)
+            raise LineError(f"an empty unit (two {unit_sep!r} in a row, or one at a word's edge)", path, number)
         parsed.append((number, words))
     return _corpus("words", path, parsed, [unit_sep] * len(parsed))
 
@@ -282,13 +290,13 @@ def _read_intervals(file) -> tuple[list[_Interval], list[_Interval]]:
     for number, line in _lines(file):
         fields = line.split()
         if len(fields) != 3:
-            raise InputError("expected '<start> <end> <label>'", file, number)
+            raise LineError("expected '<start> <end> <label>'", file, number)
         try:
             start, end = int(fields[0]), int(fields[1])
         except ValueError:
-            raise InputError("the timestamps must be integers", file, number) from None
+            raise LineError("the timestamps must be integers", file, number) from None
         if end < start:
-            raise InputError("the interval ends before it starts", file, number)
+            raise LineError("the interval ends before it starts", file, number)
         interval = _Interval(start, end, fields[2], number)
         (phases if _PHASE.match(fields[2]) else activities).append(interval)
     if not phases:
@@ -317,7 +325,7 @@ def _owner(group, activities, file) -> int:
     overlap = [min(end, a.end) - max(start, a.start) for a in activities]
     best = int(np.argmax(overlap))
     if overlap[best] < 0 or (overlap[best] == 0 and not activities[best].start <= start <= activities[best].end):
-        raise InputError("the action lies in no high-level activity interval", file, group[0].row)
+        raise LineError("the action lies in no high-level activity interval", file, group[0].row)
     return best
 
 

@@ -1,0 +1,180 @@
+"""Write docs/segmentation-benchmarks.md: every rule × measure on every public corpus and level.
+
+Run by ``make docs``.  Corpora are read from ``../shared/research-data`` (next to the repository), never
+copied.  All numbers come from this script; nothing in the page is typed by hand.  Intervals: 95%
+percentile bootstrap over utterances (sessions, recordings), 1000 resamples, seed 0.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from optseg.fileio import write_text
+from optseg.segmentation.corpora import Corpus, log_corpus, read_corpus
+from optseg.segmentation.scores import bootstrap, count
+from optseg.segmentation.segmenter import RULES, Segmenter
+from optseg.segmentation.transitions import MEASURES
+from optseg.simulate import simulate_test, simulate_training
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "research-data"
+CLASSIC = ("paper", "absolute", "relative")
+NEW = "bidirectional"
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    level: str
+    test: Corpus
+    train: Corpus
+    note: str
+
+
+def cases() -> list[Case]:
+    w = DATA / "wordseg"
+    tagged = w / "tagged.txt"
+    salads = DATA / "50salads" / "activityAnnotations"
+    return [
+        Case("Brent br-phono", "phone", read_corpus(DATA / "brent-kamperh" / "br-phono.txt", "words"), None,
+             "9,790 child-directed utterances, one character per phoneme"),
+        Case("wordseg tagged", "phone", read_corpus(tagged, "tagged"), None, "301 utterances"),
+        Case("wordseg tagged", "syllable", read_corpus(tagged, "tagged", unit="syllable"), None, "301 utterances"),
+        Case("wordseg orthographic", "letter", read_corpus(w / "orthographic.txt", "words"), None,
+             "the same 301 utterances spelled"),
+        Case("wordseg exemple", "phone", read_corpus(w / "exemple-test.txt", "tagged"),
+             read_corpus(w / "exemple-train.txt", "tagged"), "fit on the 138 train lines, scored on the 62 test lines"),
+        Case("50 Salads", "mid", read_corpus(salads, "50salads"), None,
+             "54 recordings; units: actions, gold: high-level activity changes"),
+        Case("50 Salads", "phase", read_corpus(salads, "50salads", level="phase"), None,
+             "54 recordings; units: prep/core/post phases, gold: action instances"),
+        Case("tabletop (simulated)", "primitive", log_corpus(simulate_test(seed=0), "simulate_test(seed=0)"),
+             log_corpus(simulate_training(18, 0), "simulate_training(18, 0)"),
+             "fit on 18 simulated participants, scored on the 2 scripted test subjects"),
+    ]
+
+
+def configurations():
+    for rule in CLASSIC:
+        for measure in MEASURES:
+            yield rule, measure
+    yield NEW, "ftp+btp"
+
+
+def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
+    train = case.train or case.test
+    segmenter = Segmenter(rule, "ftp" if rule == NEW else measure, edge_marker=True).fit(train.sequences)
+    counts = count(case.test.sequences, segmenter.boundaries(case.test.sequences), case.test.gold)
+    return {"rule": rule, "measure": measure, "scores": counts.totals(),
+            "ci": bootstrap(counts, resamples, seed=0)}
+
+
+def fmt(prf, ci=None) -> str:
+    text = f"{prf.f1:.3f}"
+    return text + (f" [{ci['fscore'][0]:.3f}, {ci['fscore'][1]:.3f}]" if ci else "")
+
+
+def page(results, resamples: int, seconds: float) -> str:
+    out = ["# Segmentation benchmarks", "",
+           "Written by `docs/make_segmentation_benchmarks.py` (`make docs`); do not edit by hand.", "",
+           "Every boundary rule × transition measure on every public corpus in `../shared/research-data/` "
+           "(see its MANIFEST.md for sources and licences) and on the simulated tabletop demonstrations. "
+           "Counting follows bootphon/wordseg, the defaults of `optseg score`: utterances (recordings, "
+           "sessions) are joined by an edge marker, and edges are scored as `wordseg-eval` scores them. "
+           f"F-scores with 95% percentile-bootstrap intervals over utterances ({resamples} resamples, seed 0). "
+           "`bidirectional` is our rule (docs/segmentation.md): a strict local dip of forward *or* of "
+           "backward TP; it has no measure of its own.", ""]
+    out += ["## Corpora", "", "| corpus | level | utterances | units | gold boundaries | note |", "|---|---|---|---|---|---|"]
+    for case, _ in results:
+        units = sum(len(s) for s in case.test.sequences)
+        gold = sum(int(g.sum()) for g in case.test.gold)
+        out.append(f"| {case.name} | {case.level} | {len(case.test)} | {units} | {gold} | {case.note} |")
+    out += ["", "## Boundary F without edges (the headline score), and precision / recall", ""]
+    out += ["| corpus | level | rule | measure | boundary_noedge F [95% CI] | P | R | token F [95% CI] | type F | boundary_all F |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for case, rows in results:
+        best = max(r["scores"]["boundary_noedge"].f1 for r in rows if r["rule"] in CLASSIC)
+        for r in rows:
+            s, ci = r["scores"], r["ci"]
+            f = fmt(s["boundary_noedge"], ci["boundary_noedge"])
+            if r["rule"] in CLASSIC and s["boundary_noedge"].f1 == best:
+                f = f"**{f}**"
+            out.append(f"| {case.name} | {case.level} | {r['rule']} | {r['measure']} | {f} | "
+                       f"{s['boundary_noedge'].precision:.3f} | {s['boundary_noedge'].recall:.3f} | "
+                       f"{fmt(s['token'], ci['token'])} | {s['type'].f1:.3f} | {s['boundary_all'].f1:.3f} |")
+    out += ["", "Bold: the best classic rule on that corpus and level.", ""]
+    out += _new_rule_section(results) + _paper_rule_section(results)
+    out += ["", f"Whole run: {seconds:.0f} s on this machine ({len(results)} corpora, "
+            f"{sum(len(rows) for _, rows in results)} configurations, bootstrap included).", ""]
+    return "\n".join(out)
+
+
+def _new_rule_section(results) -> list[str]:
+    out = ["## The bidirectional rule against the best classic rule", "",
+           "Chosen by reasoning among a handful of candidates that we did try on these same corpora "
+           "(docs/segmentation.md lists them), so these are not held-out numbers; reported on every corpus, "
+           "wins and losses alike. The best classic rule is picked with hindsight, per corpus, from nine "
+           "(rule, measure) pairs, which no user can do without gold.", "",
+           "| corpus | level | best classic (rule, measure) | its F | bidirectional F [95% CI] | difference |",
+           "|---|---|---|---|---|---|"]
+    wins = 0
+    for case, rows in results:
+        classic = max((r for r in rows if r["rule"] in CLASSIC), key=lambda r: r["scores"]["boundary_noedge"].f1)
+        new = next(r for r in rows if r["rule"] == NEW)
+        a, b = classic["scores"]["boundary_noedge"].f1, new["scores"]["boundary_noedge"].f1
+        wins += b >= a
+        out.append(f"| {case.name} | {case.level} | {classic['rule']}, {classic['measure']} | {a:.3f} | "
+                   f"{fmt(new['scores']['boundary_noedge'], new['ci']['boundary_noedge'])} | {b - a:+.3f} |")
+    out += ["", f"The bidirectional rule scores at least as well as the best classic rule on {wins} of "
+            f"{len(results)} corpus levels{'' if wins == len(results) else ', and loses on the others'}.", ""]
+    return out
+
+
+def _paper_rule_section(results) -> list[str]:
+    out = ["## What the paper's rule does well and badly", "",
+           "| corpus | level | paper (ftp) P | R | F | gold boundaries per pair | relative (ftp) F |",
+           "|---|---|---|---|---|---|---|"]
+    for case, rows in results:
+        paper = next(r for r in rows if r["rule"] == "paper" and r["measure"] == "ftp")["scores"]["boundary_noedge"]
+        rel = next(r for r in rows if r["rule"] == "relative" and r["measure"] == "ftp")["scores"]["boundary_noedge"]
+        pairs = sum(len(s) - 1 for s in case.test.sequences)
+        rate = (paper.hits + paper.misses) / pairs if pairs else 0.0
+        out.append(f"| {case.name} | {case.level} | {paper.precision:.3f} | {paper.recall:.3f} | {paper.f1:.3f} | "
+                   f"{rate:.2f} | {rel.f1:.3f} |")
+    out += ["", "Read with the rate of gold boundaries per neighbouring pair: the paper's threshold (the mean of "
+            "each symbol's best successor probability) sits above most transitions whenever symbols have many "
+            "successors, so it cuts almost everywhere: its recall is near 1 on every corpus. Where gold boundaries "
+            "are dense (syllables, the tabletop's two-action options) that is nearly right and it is the best "
+            "classic rule; where they are sparse (phones, letters, 50 Salads actions) its precision falls to about "
+            "the boundary rate and the relative rule beats it. It needs no neighbours, so it handles one-unit "
+            "words, which the relative rule cannot produce two of in a row.", ""]
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resamples", type=int, default=1000, help="bootstrap resamples (default 1000)")
+    parser.add_argument("--out", default=str(ROOT / "docs" / "segmentation-benchmarks.md"))
+    args = parser.parse_args(argv)
+    if not DATA.is_dir():
+        print(f"make_segmentation_benchmarks: research corpora not found at {DATA}", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    all_cases = cases()
+    jobs = [(case, rule, measure) for case in all_cases for rule, measure in configurations()]
+    done = {}
+    for case, rule, measure in tqdm(jobs, desc="rule × measure × corpus", unit="run"):
+        done.setdefault(id(case), []).append(evaluate(case, rule, measure, args.resamples))
+    results = [(case, done[id(case)]) for case in all_cases]
+    write_text(args.out, page(results, args.resamples, time.perf_counter() - start))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -257,8 +257,8 @@ def test_screenshot_of_a_session_with_analysis(page, server, tmp_path):
         performed(page, k + 1)
     page.wait_for_selector("#options-count")
     assert int(page.text_content("#options-count").split()[0]) > 0
-    assert page.locator("#heat-aggregate rect").count() == 18 * 18
-    assert page.locator("#segmentation .act").count() == 4
+    playwright.expect(page.locator("#heat-aggregate rect")).to_have_count(18 * 18)
+    playwright.expect(page.locator("#segmentation .act")).to_have_count(4)
     shot = tmp_path / "studio.png"
     page.screenshot(path=str(shot), full_page=True)
     header = shot.read_bytes()[:24]

@@ -111,6 +111,7 @@ export class Analysis {
   }
 
   async refresh() {
+    const ticket = this.ticket = (this.ticket || 0) + 1;
     let list, result, detail = null;
     try {
       list = (await request("GET", "/api/sessions")).data;
@@ -120,6 +121,7 @@ export class Analysis {
       result = (await request("GET", `/api/analysis?${query}`)).data;
       if (this.session) detail = (await request("GET", `/api/sessions/${this.session}`)).data;
     } catch { return; }   // server away: the next poll tries again
+    if (ticket !== this.ticket) return;   // a later refresh is under way; never draw older data over it
     const json = JSON.stringify([list, result, detail, this.selection]);
     if (json === this.shown) return;
     this.shown = json;

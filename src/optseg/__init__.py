@@ -1,13 +1,47 @@
 """optseg — discover options from demonstrations by human-like action segmentation.
 
->>> from optseg import TABLETOP
+Everything a user needs is importable from here; heavy modules load on first use.
+
+>>> from optseg import TABLETOP, simulate_training, TransitionModel, paper_threshold
 >>> TABLETOP.n_states, TABLETOP.n_primitives
 (36, 17)
+>>> log = simulate_training(participants=2, seed=0)
+>>> model = TransitionModel.fit(log.sequences(), TABLETOP.n_actions)
+>>> 0 < paper_threshold(model) < 1
+True
 """
+from __future__ import annotations
+
+import importlib
+
 from .domains import TABLETOP, Domain, register_envs
 
 __version__ = "0.1.0"
 
 register_envs()
 
-__all__ = ["Domain", "TABLETOP", "register_envs", "__version__"]
+_LAZY = {
+    "DemoLog": "optseg.logs", "read_log": "optseg.logs", "write_log": "optseg.logs", "build_log": "optseg.logs",
+    "InputError": "optseg.errors",
+    "simulate_training": "optseg.simulate", "simulate_test": "optseg.simulate",
+    "ParticipantModel": "optseg.simulate", "VisionNoise": "optseg.simulate",
+    "TransitionModel": "optseg.segmentation", "paper_threshold": "optseg.segmentation",
+    "paper_boundaries": "optseg.segmentation", "cut": "optseg.segmentation", "boundary_prf": "optseg.segmentation",
+    "SequenceOption": "optseg.options", "PolicyOption": "optseg.options", "extract_options": "optseg.options",
+    "save_options": "optseg.options", "load_options": "optseg.options",
+    "discover_bottleneck_options": "optseg.options.bottleneck", "BottleneckParams": "optseg.options.bottleneck",
+    "TabularMDP": "optseg.rl.mdp", "build_choices": "optseg.rl.choices",
+    "LearningParams": "optseg.rl.learn", "run_learning": "optseg.rl.learn",
+    "value_iteration": "optseg.rl.evaluate", "optimal_return": "optseg.rl.evaluate",
+    "fit_convergence": "optseg.rl.evaluate", "summarize": "optseg.rl.evaluate",
+    "reproduce": "optseg.experiments.paper", "ReproduceConfig": "optseg.experiments.paper",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'optseg' has no attribute {name!r}")
+
+
+__all__ = ["Domain", "TABLETOP", "register_envs", "__version__", *_LAZY]

@@ -141,3 +141,30 @@ def summarize_grid(cells: list[Cell], setup: LearningSetup) -> dict:
                     out["probability_faster"].setdefault(f"{a} vs {b}", {})[str(gamma)] = probability_faster(
                         rates[(a, gamma)], rates[(b, gamma)])
     return out
+
+
+SENSITIVITY_ALPHAS = (0.1, 0.5, 1.0)
+SENSITIVITY_Q_INITS = ("zero", "pessimistic")
+
+
+def sensitivity(setup: LearningSetup, seeds: int, workers: int | None = None, progress: bool = True,
+                methods=("MDP", "SMDP-human")) -> list[dict]:
+    """How much α and the initial Q decide the outcome (DESIGN.md's warning about γ = 0.3): per setting, the
+    fraction of seeds whose final greedy policy is optimal and the median episodes-to-optimal.  Q₀ "zero" is
+    optimistic wherever the true value is negative; "pessimistic" is −1/(1−γ), the value of never arriving."""
+    optimum = optimal_return(setup.mdp, setup.params.eval_cap)
+    rows = []
+    for gamma in setup.gammas:
+        for alpha in SENSITIVITY_ALPHAS:
+            for q_name in SENSITIVITY_Q_INITS:
+                q_init = 0.0 if q_name == "zero" else -1.0 / (1.0 - gamma)
+                params = LearningParams(**{**vars(setup.params), "alpha": alpha, "q_init": q_init})
+                cells = run_grid(LearningSetup(setup.mdp, setup.human_options, params, setup.bottleneck, methods,
+                                               (gamma,), setup.base_seed), seeds, workers, progress=False)
+                for method in methods:
+                    e2o = np.array([episodes_to_optimal(c.returns, optimum) for c in cells if c.method == method])
+                    rows.append({"gamma": gamma, "alpha": alpha, "q_init": q_name, "method": method,
+                                 "optimal_at_end": float(np.isfinite(e2o).mean()),
+                                 "median_episodes_to_optimal": float(np.median(e2o[np.isfinite(e2o)]))
+                                 if np.isfinite(e2o).any() else float("nan")})
+    return rows

@@ -18,8 +18,11 @@ from ..rl.learn import LearningParams
 from ..rl.mdp import TabularMDP
 from ..simulate import simulate_test, simulate_training
 from . import figures, report
-from .learning_study import GAMMAS, METHODS, LearningSetup, run_grid, summarize_grid
+from .learning_study import GAMMAS, METHODS, LearningSetup, run_grid, sensitivity, summarize_grid
 from .segmentation_study import AGGREGATE, fit_models, pooling_curve, segment_test, segmentation_rows
+
+
+SUPPORT_SWEEP = (1, 2, 3, 5, 10)
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,10 @@ class ReproduceConfig:
     @property
     def pooling_subsets(self) -> int:
         return 10 if self.quick else 50
+
+    @property
+    def sensitivity_seeds(self) -> int:
+        return 3 if self.quick else 10
 
     @property
     def learning_seeds(self) -> int:
@@ -75,7 +82,9 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
     learning["params"] = {**vars(setup.params), "seeds": config.learning_seeds, "gammas": list(GAMMAS),
                           "methods": list(METHODS), "bottleneck": vars(setup.bottleneck),
                           "demonstration_steps": int(len(train))}
+    learning["sensitivity"] = sensitivity(setup, config.sensitivity_seeds, config.workers, config.progress)
     write_csv(out / "table4_convergence.csv", table4_rows(learning))
+    write_csv(out / "sensitivity.csv", learning["sensitivity"])
     figures.fig4_learning_curves(learning, out / "fig4_learning_curves.png")
     figures.fig5_comparison(learning, out / "fig5_comparison.png")
 
@@ -86,6 +95,8 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
         "data": _data_summary(train, test),
         "segmentation": _segmentation_summary(seg, curve),
         "options": {"min_support": config.min_support, "count": len(options), "by_label": count_by_label(options),
+                    "support_sweep": {str(k): count_by_label(extract_options(train, models[AGGREGATE], k))
+                                      for k in SUPPORT_SWEEP},
                     "paper_by_label": report.PAPER_OPTION_COUNTS, "mdp_observed_pairs": int(mdp.observed.sum())},
         "learning": learning,
         "environment": {"python": platform.python_version(), "numpy": np.__version__,

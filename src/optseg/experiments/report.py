@@ -77,7 +77,10 @@ def _options_section(out, results) -> str:
             "its first and after its last primitive, deduplicated on (initial state, sequence) and kept when "
             f"seen at least {o['min_support']} times. A Stack can start in any of 9 green × pink contexts, so "
             "the count depends on the support threshold; the paper does not state one.</p>"
-            + table(["high-level action", "options (ours)", "options (paper)"], rows))
+            + table(["high-level action", "options (ours)", "options (paper)"], rows)
+            + "<p>The same count at other minimum supports:</p>"
+            + table(["min support", *[*PAPER_OPTION_COUNTS, "other"]],
+                    [[k, *by.values()] for k, by in o["support_sweep"].items()]))
 
 
 def _fmt_summary(s) -> str:
@@ -120,7 +123,19 @@ def _learning_section(out, results) -> str:
             + figure(out, "fig5_comparison.png", "Fig. 5: bottleneck options; the three fitted curves; and all three against environment steps"))
 
 
-SECTIONS = [_data_section, _segmentation_section, _options_section, _learning_section]
+def _sensitivity_section(out, results) -> str:
+    rows = [[r["gamma"], r["alpha"], r["q_init"], r["method"], f"{100 * r['optimal_at_end']:.0f}%",
+             r["median_episodes_to_optimal"]] for r in results["learning"]["sensitivity"]]
+    return ("<h2>5. Sensitivity to the learning set-up</h2>"
+            "<p>With −1 per step and +20 at the goal, at γ = 0.3 the right first action six steps from the goal "
+            "is worth only a few hundredths more than a self-loop, so the step size and the initial Q decide "
+            "whether learning settles. Per setting: the share of seeds whose final greedy policy is optimal "
+            "and the median episodes-to-optimal among them. The defaults (α = 0.1, Q₀ = 0) are the usual "
+            "textbook ones, chosen before seeing this table, not the setting that looks best in it.</p>"
+            + table(["γ", "α", "Q₀", "method", "optimal at the end", "median episodes to optimal"], rows))
+
+
+SECTIONS = [_data_section, _segmentation_section, _options_section, _learning_section, _sensitivity_section]
 
 
 def write_report(out, results) -> None:

@@ -57,8 +57,8 @@ def test_score_command_defaults_are_the_reference_conventions(capsys):
 def test_fifty_salads_counts_and_boundaries():
     mid = read_corpus(DATA / "50salads" / "activityAnnotations", "50salads")
     assert len(mid) == 54
-    assert sum(len(seq) for seq in mid.sequences) == 1012      # mid-level action instances
+    assert sum(len(seq) for seq in mid.sequences) == 980       # instances (simultaneous ones kept whole)
     assert sum(int(g.sum()) for g in mid.gold) == 127          # high-level changes (README: 127)
     phase = read_corpus(DATA / "50salads" / "activityAnnotations", "50salads", level="phase")
     assert sum(len(seq) for seq in phase.sequences) == 2786    # every low-level interval is a unit
-    assert sum(int(g.sum()) + 1 for g in phase.gold) == 1012   # instances are the gold words
+    assert sum(int(g.sum()) + 1 for g in phase.gold) == 980    # instances are the gold words

@@ -306,25 +306,36 @@ def _read_intervals(file) -> tuple[list[_Interval], list[_Interval]]:
 
 
 def _instances(phases) -> list[list[_Interval]]:
-    """Action instances: runs of phases of one action whose phase advances (prep → core → post); a phase
-    that does not advance starts a new instance of the same action."""
-    groups, last = [], None
+    """Action instances in time order: a phase continues the latest instance of its action when its phase
+    advances (prep → core → post) and no other instance has started since that one did; otherwise it
+    starts a new instance.  Instances that start together (annotators gave several actions the very same
+    intervals) thus stay whole instead of interleaving."""
+    groups: list[list[_Interval]] = []
+    ranks: list[int] = []
+    latest: dict[str, int] = {}
     for p in phases:
         m = _PHASE.match(p.label)
         action, rank = m["action"], PHASES.index(m["phase"])
-        if last is None or action != last[0] or rank <= last[1]:
+        k = latest.get(action)
+        if k is None or rank <= ranks[k] or any(g[0].start > groups[k][0].start for g in groups[k + 1:]):
             groups.append([])
-        groups[-1].append(p)
-        last = (action, rank)
+            ranks.append(rank)
+            k = latest[action] = len(groups) - 1
+        groups[k].append(p)
+        ranks[k] = rank
     return groups
 
 
 def _owner(group, activities, file) -> int:
-    """The high-level interval an action instance overlaps most (annotators' edges are a little loose)."""
+    """The high-level interval an action instance starts in (the latest-starting one, if they overlap);
+    failing that, the one it overlaps most (a few instances start a moment before their activity)."""
     start, end = group[0].start, max(p.end for p in group)
+    holding = [k for k, a in enumerate(activities) if a.start <= start <= a.end]
+    if holding:
+        return max(holding, key=lambda k: (activities[k].start, k))
     overlap = [min(end, a.end) - max(start, a.start) for a in activities]
     best = int(np.argmax(overlap))
-    if overlap[best] < 0 or (overlap[best] == 0 and not activities[best].start <= start <= activities[best].end):
+    if overlap[best] <= 0:
         raise LineError("the action lies in no high-level activity interval", file, group[0].row)
     return best
 

@@ -1,91 +1,91 @@
-"""Compiled passes over code streams: count which symbol follows which, and look each neighbouring pair up
-in a table (the paper's boundary rule is such a table).  One pass each, no Python object per symbol, any
-integer dtype — int8 codes make a 10^8-symbol stream 100 MB instead of 800 MB.
+"""Compiled passes over code streams: count which symbol follows which, and look every neighbouring pair
+up in a table (the paper's boundary rule is such a table).  One pass each, no Python object per symbol,
+any integer dtype — int8 codes make a 10^8-symbol stream 100 MB instead of 800 MB.
 
-Counting is a histogram of pairs; consecutive equal pairs would make every increment wait for the one
+Counting is a histogram of pairs.  Where the same pair repeats, each increment would wait for the one
 before it (a store-to-load dependency), so four sub-histograms take turns and are summed at the end.
+Codes are checked once up front with ``min``/``max`` (SIMD passes), not with a branch per symbol.
 
 >>> import numpy as np
 >>> count_pairs(np.array([0, 1, 0, 1, 1], dtype=np.int8), np.array([0, 3, 5]), 2).tolist()
 [[0, 1], [1, 1]]
+>>> pair_lookup(np.array([0, 1, 1]), np.array([[False, True], [False, False]])).tolist()
+[True, False]
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-LANES = 4
-
 
 @njit(cache=True, nogil=True)
 def _count(codes, offsets, n):
-    """Pair histogram over ``codes`` inside each ``offsets`` segment; the first out-of-range position is
-    returned instead of the counts being trusted (``-1``: all codes valid)."""
-    lanes = np.zeros((LANES, n * n), dtype=np.int64)
+    """Unsigned indices throughout: numba then emits no negative-index wrap-around per access."""
+    n = np.uint64(n)
+    lanes = np.zeros(4 * n * n, dtype=np.int64)
+    nn = n * n
     for k in range(len(offsets) - 1):
         lo, hi = offsets[k], offsets[k + 1]
-        if hi <= lo:
+        if hi - lo < 2:
             continue
-        prev = np.int64(codes[lo])
-        if prev < 0 or prev >= n:
-            return lanes, lo
+        prev = np.uint64(codes[lo])
         i = lo + 1
-        while i + LANES <= hi:
-            for lane in range(LANES):
-                cur = np.int64(codes[i + lane])
-                if cur < 0 or cur >= n:
-                    return lanes, i + lane
-                lanes[lane, prev * n + cur] += 1
-                prev = cur
-            i += LANES
+        while i + 4 <= hi:
+            c0, c1 = np.uint64(codes[i]), np.uint64(codes[i + 1])
+            c2, c3 = np.uint64(codes[i + 2]), np.uint64(codes[i + 3])
+            lanes[prev * n + c0] += 1
+            lanes[nn + c0 * n + c1] += 1
+            lanes[2 * nn + c1 * n + c2] += 1
+            lanes[3 * nn + c2 * n + c3] += 1
+            prev = c3
+            i += 4
         while i < hi:
-            cur = np.int64(codes[i])
-            if cur < 0 or cur >= n:
-                return lanes, i
-            lanes[0, prev * n + cur] += 1
+            cur = np.uint64(codes[i])
+            lanes[prev * n + cur] += 1
             prev = cur
             i += 1
-    return lanes, -1
-
-
-def count_pairs(codes: np.ndarray, offsets: np.ndarray, n_symbols: int) -> np.ndarray:
-    """``counts[i, j]`` (int64) = how often ``j`` directly follows ``i`` inside one segment
-    ``codes[offsets[k]:offsets[k+1]]``; a pair across two segments is not counted."""
-    codes = np.ascontiguousarray(codes)
-    if codes.dtype.kind not in "iu":
-        raise ValueError(f"symbol codes must be integers, not {codes.dtype}")
-    lanes, bad = _count(codes, np.asarray(offsets, dtype=np.int64), int(n_symbols))
-    if bad >= 0:
-        raise ValueError(f"symbol codes must lie in 0..{n_symbols - 1} (position {bad} holds {codes[bad]})")
-    return lanes.sum(axis=0).reshape(n_symbols, n_symbols)
+    return lanes
 
 
 @njit(cache=True, nogil=True)
 def _lookup(codes, table, out):
-    n = table.shape[0]
+    n = np.uint64(table.shape[0])
+    flat = table.ravel()
     if len(codes) == 0:
-        return -1
-    prev = np.int64(codes[0])
-    if prev < 0 or prev >= n:
-        return 0
+        return
+    prev = np.uint64(codes[0])
     for i in range(1, len(codes)):
-        cur = np.int64(codes[i])
-        if cur < 0 or cur >= n:
-            return i
-        out[i - 1] = table[prev, cur]
+        cur = np.uint64(codes[i])
+        out[i - 1] = flat[prev * n + cur]
         prev = cur
-    return -1
 
 
-def pair_lookup(codes: np.ndarray, table: np.ndarray) -> np.ndarray:
+def _checked(codes, n_symbols: int) -> np.ndarray:
+    codes = np.ascontiguousarray(codes)
+    if codes.dtype.kind not in "iu":
+        raise ValueError(f"symbol codes must be integers, not {codes.dtype}")
+    if len(codes) and (codes.min() < 0 or codes.max() >= n_symbols):
+        raise ValueError(f"symbol codes must lie in 0..{n_symbols - 1}")
+    return codes
+
+
+def count_pairs(codes, offsets, n_symbols: int) -> np.ndarray:
+    """``counts[i, j]`` (int64) = how often ``j`` directly follows ``i`` inside one segment
+    ``codes[offsets[k]:offsets[k+1]]``; a pair across two segments is not counted."""
+    codes = _checked(codes, n_symbols)
+    offsets = np.asarray(offsets, dtype=np.int64)
+    if len(offsets) and (offsets[0] < 0 or offsets[-1] > len(codes) or np.any(np.diff(offsets) < 0)):
+        raise ValueError("offsets must rise from 0 to at most len(codes)")
+    return _count(codes, offsets, int(n_symbols)).reshape(4, n_symbols, n_symbols).sum(axis=0)
+
+
+def pair_lookup(codes, table: np.ndarray) -> np.ndarray:
     """``out[k] = table[codes[k], codes[k+1]]`` for every neighbouring pair, in one pass (fancy indexing
     would first build two int64 index arrays the size of the stream)."""
-    codes = np.ascontiguousarray(codes)
     table = np.ascontiguousarray(table)
     if table.ndim != 2 or table.shape[0] != table.shape[1]:
         raise ValueError("the pair table must be square")
+    codes = _checked(codes, table.shape[0])
     out = np.empty(max(len(codes) - 1, 0), dtype=table.dtype)
-    bad = _lookup(codes, table, out)
-    if bad >= 0:
-        raise ValueError(f"symbol codes must lie in 0..{table.shape[0] - 1} (position {bad} holds {codes[bad]})")
+    _lookup(codes, table, out)
     return out

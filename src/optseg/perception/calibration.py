@@ -1,0 +1,176 @@
+"""Calibration: colour models, object sizes and fixture positions measured from one picture of the
+reference layout — all seven objects apart on the table, hook empty, button uncovered, no hand.
+
+Each colour class (blue, green, pink) is found near its nominal hue; its HSV box is measured from the
+pixels (circular hue mean and spread, low percentiles of saturation and value with room for the light to
+dim), and its blobs are matched to objects by size order.  The hand's skin and the button's light are
+not in that picture and keep the nominal boxes.  Saved as a small JSON file.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+import cv2
+import numpy as np
+
+from ..errors import InputError
+from ..fileio import write_json
+from .blobs import ColourModel, circular_stats, find_blobs, find_footprints, hue_distance, hue_of
+from .scene import HOOK, LOOKS, PINK_RGB, BLUE_RGB, GREEN_RGB, Frame
+
+VERSION = 1
+CLASS_HUES = {"blue": hue_of(BLUE_RGB), "green": hue_of(GREEN_RGB), "pink": hue_of(PINK_RGB)}
+SKIN = ColourModel((0, 22), 50, 175, 70)
+LIT = ColourModel((24, 42), 110, 255, 140)
+SATURATED = (90, 60)              # minimum S and V of object pixels when looking for them
+V_FRACTION = 0.7                 # of the dimmest object's median value: room for the light to dim, while a
+                                 # blurred dark rim stays below it and keeps a stacked block apart from its base
+HOOK_DROP = 30.0                  # reference pixels from the hook's knob down to where a shape hangs
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    colour: str
+    area: float        # filled area of the object's face (its blob inside the dark rim), pixels
+    footprint: float   # area after closing gaps: a stack's footprint is the area of its bottom block's
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Everything the tracker needs to know about one camera set-up (pixels of one frame size)."""
+
+    width: int
+    height: int
+    colours: dict[str, ColourModel]
+    objects: dict[str, ObjectModel]
+    hook: tuple[float, float]
+    button: tuple[float, float]
+    near: float          # a shape within this distance of the hook hangs on it; a square this near the button covers it
+    min_area: float      # smaller blobs are noise
+    hand_area: float     # this much skin (after opening) is a hand
+    move: float          # an object displaced further than this moved
+    still: float         # frames whose objects differ by less than this are the same picture
+    bridge: int          # closing width that joins a stack's faces into one footprint
+    table_value: float   # median brightness of the picture (mostly table): the light the value floors were set in
+
+    @property
+    def scale(self) -> float:
+        return Frame(self.width, self.height).scale
+
+    def to_json(self) -> dict:
+        data = asdict(self)
+        data["colours"] = {k: {"hue": list(m.hue), "s_min": m.s_min, "s_max": m.s_max, "v_min": m.v_min}
+                           for k, m in self.colours.items()}
+        return {"version": VERSION, **data}
+
+    @staticmethod
+    def from_json(data: dict, path="<calibration>") -> Calibration:
+        try:
+            if data.get("version") != VERSION:
+                raise InputError(f"unsupported calibration version {data.get('version')!r} (expected {VERSION})",
+                                 path, column="version")
+            colours = {k: ColourModel(tuple(v["hue"]), v["s_min"], v["s_max"], v["v_min"])
+                       for k, v in data["colours"].items()}
+            objects = {k: ObjectModel(v["colour"], float(v["area"]), float(v["footprint"]))
+                       for k, v in data["objects"].items()}
+            missing = sorted(set(LOOKS) - set(objects)) or sorted({"blue", "green", "pink", "skin", "lit"} - set(colours))
+            if missing:
+                raise InputError(f"calibration lacks {missing[0]}", path, column="objects")
+            return Calibration(int(data["width"]), int(data["height"]), colours, objects,
+                               tuple(map(float, data["hook"])), tuple(map(float, data["button"])),
+                               *(float(data[k]) for k in ("near", "min_area", "hand_area", "move", "still")),
+                               int(data["bridge"]), float(data["table_value"]))
+        except InputError:
+            raise
+        except KeyError as err:
+            raise InputError("missing field", path, column=str(err.args[0])) from None
+        except (TypeError, ValueError) as err:
+            raise InputError(f"malformed calibration: {err}", path) from None
+
+
+def save_calibration(calibration: Calibration, path) -> None:
+    write_json(path, calibration.to_json())
+
+
+def load_calibration(path) -> Calibration:
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except OSError as err:
+        raise InputError(f"cannot read the calibration: {err.strerror}", path) from None
+    except json.JSONDecodeError as err:
+        raise InputError(f"not valid JSON ({err.msg})", path, err.lineno) from None
+    if not isinstance(data, dict):
+        raise InputError("expected a JSON object", path)
+    return Calibration.from_json(data, path)
+
+
+def calibrate(image: np.ndarray, path="<frame>") -> Calibration:
+    """Measure a :class:`Calibration` from a BGR picture of the reference layout."""
+    height, width = image.shape[:2]
+    frame = Frame(width, height)
+    hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+    saturated = cv2.inRange(hsv, (0, SATURATED[0], SATURATED[1]), (179, 255, 255))
+    min_area = frame.length(6) ** 2
+    bridge = max(7, round(frame.length(10)) | 1)
+    groups: dict[str, list] = {name: [] for name in CLASS_HUES}
+    for blob in find_blobs(saturated, min_area):
+        pixels = _pixels(hsv, saturated, blob)
+        hue, _ = circular_stats(pixels[:, 0])
+        colour = min(CLASS_HUES, key=lambda c: hue_distance(hue, CLASS_HUES[c]))
+        if hue_distance(hue, CLASS_HUES[colour]) > 20:
+            raise InputError(f"a blob at ({blob.x:.0f}, {blob.y:.0f}) has hue {hue:.0f}, which is no object's "
+                             "colour (is a hand or a foreign object in the picture?)", path)
+        groups[colour].append((blob, pixels))
+    colours, objects, button = {}, {}, None
+    for colour, found in groups.items():
+        names = sorted((n for n, look in LOOKS.items() if look.colour == colour), key=_reference_area, reverse=True)
+        pixels = np.concatenate([p for _, p in found]) if found else np.zeros((0, 3))
+        if len(found) == len(names):
+            hue, spread = circular_stats(pixels[:, 0])
+            s_low, v_dimmest = np.percentile(pixels[:, 1], 2), min(np.median(p[:, 2]) for _, p in found)
+            colours[colour] = ColourModel.around(hue, max(10.0, 4 * spread), max(60, 0.6 * s_low),
+                                                 V_FRACTION * v_dimmest)
+            found = find_blobs(colours[colour].faces(hsv), min_area)
+        if len(found) != len(names):
+            raise InputError(f"the reference layout shows {len(found)} {colour} blobs, expected {len(names)} "
+                             f"({', '.join(names)} apart on the table)", path)
+        outlines = find_footprints(colours[colour].faces(hsv), bridge, min_area)
+        for name, blob, outline in zip(names, found, outlines):
+            objects[name] = ObjectModel(colour, round(blob.area, 1), round(outline.area, 1))
+            if name == "PinkButton":
+                button = (round(blob.x, 2), round(blob.y, 2))
+    return Calibration(width, height, {**colours, "skin": SKIN, "lit": LIT}, objects, _find_hook(hsv, frame, path),
+                       button, near=frame.length(40), min_area=round(min_area, 1),
+                       hand_area=round(frame.length(25) ** 2, 1), move=frame.length(12), still=frame.length(5), bridge=bridge,
+                       table_value=brightness(hsv))
+
+
+def brightness(hsv: np.ndarray) -> float:
+    """Median value of a sparse grid of pixels: with a grey table filling most of the view, a gauge of
+    the light that is cheap enough to take every frame."""
+    return float(np.median(hsv[::8, ::8, 2]))
+
+
+def _reference_area(name: str) -> float:
+    return LOOKS[name].size ** 2
+
+
+def _pixels(hsv, mask, blob) -> np.ndarray:
+    inside = np.zeros(mask.shape, np.uint8)
+    cv2.drawContours(inside, [blob.contour], -1, 255, -1)
+    return hsv[(inside > 0) & (mask > 0)]
+
+
+def _find_hook(hsv, frame: Frame, path) -> tuple[float, float]:
+    """The hook's knob: the one dark, grey blob that survives an opening wider than the objects' rims."""
+    dark = cv2.inRange(hsv, (0, 0, 0), (179, 70, 110))
+    k = max(3, round(frame.length(9)) | 1)
+    dark = cv2.morphologyEx(dark, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
+    knobs = find_blobs(dark, 0.25 * k * k)
+    if len(knobs) != 1:
+        raise InputError(f"expected the hook's knob as one dark blob, found {len(knobs)}", path)
+    x, y = knobs[0].x, knobs[0].y
+    drop = frame.point((HOOK[0], HOOK[1]))[1] - frame.point((HOOK[0], HOOK[1] - HOOK_DROP))[1]
+    return round(x, 2), round(y + drop, 2)

@@ -17,7 +17,7 @@ from tqdm import tqdm
 from optseg.fileio import write_text
 from optseg.segmentation.corpora import Corpus, log_corpus, read_corpus
 from optseg.segmentation.scores import bootstrap, count
-from optseg.segmentation.segmenter import RULES, Segmenter
+from optseg.segmentation.segmenter import Segmenter
 from optseg.segmentation.transitions import MEASURES
 from optseg.simulate import simulate_test, simulate_training
 

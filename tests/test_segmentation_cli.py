@@ -70,6 +70,19 @@ def test_missing_file_and_unknown_format_exit_2(tmp_path, capsys):
     assert exit_.value.code == 2 and "invalid choice: 'xml'" in capsys.readouterr().err
 
 
+def test_score_needs_gold(tmp_path, capsys):
+    from optseg.logs import write_log
+    from optseg.simulate import simulate_training
+
+    path = tmp_path / "train.csv"
+    write_log(simulate_training(2, 0), path)                     # free demonstrations: no segment column
+    code, _, err = run(capsys, "score", str(path), "--format", "log", "--json")
+    assert code == 2 and "no gold segmentation" in err
+    out = tmp_path / "seg.csv"
+    assert run(capsys, "segment", str(path), "--format", "log", "--out", str(out))[0] == 0
+    assert read_corpus(out, "log").gold is not None               # the predicted segments, now as gold
+
+
 def test_segment_writes_nothing_on_bad_input(tmp_path, capsys):
     path, out = tmp_path / "c.txt", tmp_path / "seg.txt"
     path.write_text("ab\n \nc\n")

@@ -26,6 +26,7 @@ def test_edge_marker_counts_like_wordseg():
     # pairs ab=1, bc=.5, cUB=1, UBa=1, ab=1: bc is the only strict dip; the stream's last pair has no
     # right neighbour, so the second utterance stays whole
     assert flags(s, seqs) == [[False, True], [False]]
+    assert [v.tolist() for v in s.values(seqs)] == [[1.0, 0.5], [1.0]]
     assert s.segment(seqs) == [[["a", "b"], ["c"]], [["a", "b"]]]
     # absolute: mean over the 4 seen pair types = (1 + .5 + 1 + 1) / 4
     absolute = Segmenter("absolute", "ftp", edge_marker=True).fit(seqs)

@@ -12,6 +12,7 @@ COMMAND_MODULES = (
     "optseg.experiments.cli",
     "optseg.studio.cli",
     "optseg.segmentation.cli",
+    "optseg.perception.cli",
 )
 
 

@@ -148,11 +148,11 @@ def test_bad_sessions_and_segments_are_refused_without_writing(store):
     assert store.session(sid)["segments"] == [{"first": 0, "last": 1, "label": "Stack"}]
 
 
-def replay(store, log, kind, participant_of=lambda name: name):
+def replay(store, log, kind):
     """Perform every row of ``log`` through the store, as the page would; gold segments as the researcher would."""
     for name in log.session_ids:
         rows_ = log.select([name])
-        sid = started(store, participant_of(name), kind)
+        sid = started(store, name, kind)
         for step, action in enumerate(rows_.action):
             store.append_event(sid, step, int(action))
         if kind == "test":

@@ -25,7 +25,7 @@ def analyse(store: Store, session_id: int | None = None, participant: str | None
         train = store.log("training")
     except InputError:
         train = None
-    owners = store.participant_of()
+    owners = store.participants_by_log_session()
     sequences = train.sequences() if train is not None else []
     names = train.session_ids if train is not None else []
     aggregate = TransitionModel.fit(sequences, n)

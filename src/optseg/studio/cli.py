@@ -23,12 +23,19 @@ def register(commands) -> None:
 
 
 def _serve(args) -> int:
+    import socket
+
     import uvicorn
 
     from .app import LOOPBACK, create_app
 
     if not 0 < args.port < 65536:
         raise InputError(f"--port must lie in 1–65535, got {args.port}")
+    try:
+        with socket.create_server((args.host, args.port)):
+            pass
+    except OSError as err:
+        raise InputError(f"cannot listen on {args.host}:{args.port} ({err.strerror or err})") from None
     hosts = LOOPBACK if args.host in LOOPBACK else ("*",)
     app = create_app(args.db, allowed_hosts=hosts)
     print(f"optseg studio: http://{args.host}:{args.port}/  (database {args.db})", file=sys.stderr, flush=True)

@@ -302,7 +302,8 @@ class Store:
             k = numbering[m["session_id"]] = numbering.get(m["session_id"], 0) + 1
             for step in range(m["first_step"], m["last_step"] + 1):
                 labels[m["session_id"], step] = f"{k}:{m['label']}"
-        return [{"session": f"{r['participant']}/{r['session_id']}", "step": r["step"], "action": int(r["action"]),
+        return [{"session": f"{r['participant']}/{r['session_id']}", "step": r["step"],
+                 "action": TABLETOP.action_names[r["action"]],
                  "state_before": int(r["state_before"]), "state_after": int(r["state_after"]), "t": r["t"],
                  "source": "studio", "segment": labels.get((r["session_id"], r["step"]), "")} for r in rows]
 
@@ -311,11 +312,9 @@ class Store:
         rows = self.log_rows(kind)
         if not rows:
             raise InputError(f"no {kind + ' ' if kind else ''}events to export yet", self.path)
-        for row in rows:
-            row["action"] = TABLETOP.action_ids[row["action"]]
         return build_log(rows, TABLETOP, self.path)
 
-    def participant_of(self) -> dict[str, str]:
+    def participants_by_log_session(self) -> dict[str, str]:
         """Log session id → participant name, for per-participant models."""
         with self._lock:
             rows = self._db.execute("SELECT s.id, p.name FROM sessions s JOIN participants p "

@@ -23,7 +23,8 @@ from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_RGB, LIT
 
 SHIFT = 4                     # fixed-point bits for sub-pixel drawing
 CLEARANCE = 70.0              # reference pixels between parked objects
-ENTRY_Y = 560.0               # where the hand comes from and goes to, below the frame
+ENTRY_Y = 492.0               # where the hand comes from, just below the frame
+EXIT_Y = 462.0                # the hand's last position on its way out: half the palm still in view
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ class Layout:
         if step.remove is not None:
             start = self.poses.pop(step.remove)
             self.removed.add(step.remove)
-            return step.remove, start, Pose(start.x, ENTRY_Y)
+            return step.remove, start, Pose(start.x, EXIT_Y)
         if step.action == NON_MOTION:
             spot = Pose(float(rng.uniform(80, 460)), float(rng.uniform(80, 400)))
             return None, spot, spot
@@ -288,10 +289,10 @@ class SessionRenderer:
                 self.painter.hand(image, _lerp(first, last, k / timing.act))
                 yield shot(image)
             quiet = self.painter.scene(layout)
-            exit_ = Pose(last.x, ENTRY_Y)
+            exit_ = Pose(last.x, EXIT_Y)
             for k in range(1, timing.leave + 1):
                 image = quiet.copy()
-                self.painter.hand(image, _lerp(last, exit_, k / (timing.leave + 1)))
+                self.painter.hand(image, _lerp(last, exit_, k / timing.leave))
                 yield shot(image)
             self.truth.append(Truth(step.action, before, layout.state if step.remove is None else before, index))
             for _ in range(timing.still):
@@ -299,8 +300,7 @@ class SessionRenderer:
 
     def _carry(self, held, name, pose):
         image = held.copy()
-        if pose.y < ENTRY_Y:
-            self.painter.object(image, name, pose)
+        self.painter.object(image, name, pose)
         return image
 
 

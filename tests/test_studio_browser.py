@@ -16,6 +16,7 @@ from optseg.cli import main
 from optseg.domains.tabletop import START, TABLETOP
 from optseg.logs import read_log
 from optseg.simulate import ParticipantModel, simulate_training
+from optseg.perception import scene
 from optseg.studio.store import Store, instruction_order
 from test_studio_api import StudioServer
 
@@ -25,8 +26,9 @@ ARGS = ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--
         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 DOCS_SHOT = Path(__file__).resolve().parents[1] / "docs" / "img" / "studio.png"
 
-# SVG points of the tabletop (viewBox 0 0 800 480, drawn at 800 × 480 CSS pixels).
-HOOK, BUTTON = (640, 140), (620, 390)
+# Points of the tabletop in the renderer's reference frame (optseg.perception.scene, 640 × 480).
+HOOK, BUTTON = scene.HOOK, scene.BUTTON
+RIM = (-30, 0)       # grab block 3 by its rim, beside the smaller block on it
 
 
 @pytest.fixture(scope="module")
@@ -60,24 +62,28 @@ def page(browser):
 
 def to_screen(page, point):
     box = page.locator("#table").bounding_box()
-    return box["x"] + point[0] * box["width"] / 800, box["y"] + point[1] * box["height"] / 480
+    width, height = scene.REFERENCE_SIZE
+    return box["x"] + point[0] * box["width"] / width, box["y"] + point[1] * box["height"] / height
 
 
 def centre_of(page, obj):
-    box = page.locator(f"#{obj}").bounding_box()
+    box = page.locator(f"#{obj} > :first-child").bounding_box()       # the object's outline, not its label
     return box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
 
 
-def gesture(page, obj, target=None):
-    """Drag ``obj`` to ``target`` (an SVG point, or the name of an object to drop onto); None clicks it."""
-    x, y = centre_of(page, obj)
+def gesture(page, obj, target=None, grab=(0, 0)):
+    """Drag ``obj`` so that its centre lands on ``target`` (a reference point, or an object to drop onto);
+    None clicks it.  ``grab`` offsets the grip from the object's centre, in reference pixels."""
+    scale = page.locator("#table").bounding_box()["width"] / scene.REFERENCE_SIZE[0]
+    cx, cy = centre_of(page, obj)
+    x, y = cx + grab[0] * scale, cy + grab[1] * scale
     if target is None:
         page.mouse.click(x, y)
         return
     tx, ty = centre_of(page, target) if isinstance(target, str) else to_screen(page, target)
     page.mouse.move(x, y)
     page.mouse.down()
-    page.mouse.move(tx, ty, steps=6)
+    page.mouse.move(tx + grab[0] * scale, ty + grab[1] * scale, steps=6)
     page.mouse.up()
 
 
@@ -99,31 +105,31 @@ def db_rows(server):
                           "ORDER BY session_id, step").fetchall()
 
 
-# (object, target, attempted primitive): all 17 primitives and one NonMotion, from the start state.
+# (object, target, attempted primitive, grip): all 17 primitives and one NonMotion, from the start state.
 EVERY_PRIMITIVE = [
-    ("BlueBlock1", (100, 250), "Moving(BlueBlock1)"),
-    ("BlueBlock2", (200, 250), "Moving(BlueBlock2)"),
-    ("BlueBlock3", (330, 330), "Moving(BlueBlock3)"),
-    ("BlueBlock1", "BlueBlock3", "Stacking(BlueBlock1)"),
-    ("BlueBlock3", (430, 420), "Moving(BlueBlock3)"),          # block 1 sits on it: snaps back, NonMotion
-    ("BlueBlock2", "BlueBlock3", "Stacking(BlueBlock2)"),
-    ("BlueBlock2", (200, 100), "Unstacking(BlueBlock2)"),
-    ("BlueBlock1", (100, 100), "Unstacking(BlueBlock1)"),
-    ("GreenSquare", (440, 300), "Unhanging(GreenSquare)"),
-    ("GreenCircle", (520, 280), "Moving(GreenCircle)"),
-    ("GreenSquare", (420, 200), "Moving(GreenSquare)"),
-    ("GreenCircle", HOOK, "Hanging(GreenCircle)"),
-    ("GreenCircle", (560, 300), "Unhanging(GreenCircle)"),
-    ("GreenSquare", HOOK, "Hanging(GreenSquare)"),
-    ("PinkSquare", (480, 410), "Uncovering(PinkSquare)"),
-    ("PinkSquare", (450, 430), "Moving(PinkSquare)"),
-    ("PinkButton", None, "Pushing(PinkButton)"),
-    ("PinkSquare", BUTTON, "Covering(PinkSquare)"),
+    ("BlueBlock1", (70, 170), "Moving(BlueBlock1)", (0, 0)),
+    ("BlueBlock2", (170, 170), "Moving(BlueBlock2)", (0, 0)),
+    ("BlueBlock3", (370, 170), "Moving(BlueBlock3)", (0, 0)),
+    ("BlueBlock1", "BlueBlock3", "Stacking(BlueBlock1)", (0, 0)),
+    ("BlueBlock3", (370, 370), "Moving(BlueBlock3)", RIM),      # block 1 sits on it: snaps back, NonMotion
+    ("BlueBlock2", "BlueBlock3", "Stacking(BlueBlock2)", (0, 0)),
+    ("BlueBlock2", (170, 370), "Unstacking(BlueBlock2)", (0, 0)),
+    ("BlueBlock1", (70, 370), "Unstacking(BlueBlock1)", (0, 0)),
+    ("GreenSquare", (170, 270), "Unhanging(GreenSquare)", (0, 0)),
+    ("GreenCircle", (270, 370), "Moving(GreenCircle)", (0, 0)),
+    ("GreenSquare", (70, 270), "Moving(GreenSquare)", (0, 0)),
+    ("GreenCircle", HOOK, "Hanging(GreenCircle)", (0, 0)),
+    ("GreenCircle", (370, 270), "Unhanging(GreenCircle)", (0, 0)),
+    ("GreenSquare", HOOK, "Hanging(GreenSquare)", (0, 0)),
+    ("PinkSquare", (470, 270), "Uncovering(PinkSquare)", (0, 0)),
+    ("PinkSquare", (470, 390), "Moving(PinkSquare)", (0, 0)),
+    ("PinkButton", None, "Pushing(PinkButton)", (0, 0)),
+    ("PinkSquare", BUTTON, "Covering(PinkSquare)", (0, 0)),
 ]
 
 
 def test_every_primitive_by_dragging_or_clicking(browser, page, server):
-    assert {name for _, _, name in EVERY_PRIMITIVE} == set(TABLETOP.action_names[:17])
+    assert {name for _, _, name, _ in EVERY_PRIMITIVE} == set(TABLETOP.action_names[:17])
     start_session(page, server, "P01", "training")
     order = []
     while page.locator("#next-instruction").count():
@@ -136,11 +142,11 @@ def test_every_primitive_by_dragging_or_clicking(browser, page, server):
     page.wait_for_selector("#finish")
 
     state = START
-    for k, (obj, target, name) in enumerate(EVERY_PRIMITIVE):
+    for k, (obj, target, name, grab) in enumerate(EVERY_PRIMITIVE):
         attempted = TABLETOP.action_code(name)
         after = int(TABLETOP.next_state[state, attempted])
         performed_name = name if after >= 0 else "NonMotion"
-        gesture(page, obj, target)
+        gesture(page, obj, target, grab)
         performed(page, k + 1)
         step, action, tried, before, stored_after, x, y, reason = db_rows(server)[-1]
         assert (step, tried, before) == (k, attempted, state)
@@ -161,13 +167,13 @@ def test_every_primitive_by_dragging_or_clicking(browser, page, server):
 # The paper's test session: Stack, Exchange and Button twice each, plus what the order forces between them.
 TEST_SESSION = [
     ("Stack", [("BlueBlock1", "BlueBlock3"), ("BlueBlock2", "BlueBlock3")]),
-    ("Exchange", [("GreenSquare", (440, 300)), ("GreenCircle", HOOK)]),
-    ("Button", [("PinkSquare", (480, 410)), ("PinkButton", None)]),
-    ("Destroy", [("BlueBlock2", (200, 100)), ("BlueBlock1", (100, 100))]),
+    ("Exchange", [("GreenSquare", (170, 270)), ("GreenCircle", HOOK)]),
+    ("Button", [("PinkSquare", (470, 270)), ("PinkButton", None)]),
+    ("Destroy", [("BlueBlock2", (170, 170)), ("BlueBlock1", (70, 170))]),
     ("Stack", [("BlueBlock1", "BlueBlock3"), ("BlueBlock2", "BlueBlock3")]),
-    ("Exchange", [("GreenCircle", (560, 300)), ("GreenSquare", HOOK)]),
+    ("Exchange", [("GreenCircle", (370, 270)), ("GreenSquare", HOOK)]),
     ("Cover", [("PinkSquare", BUTTON)]),
-    ("Button", [("PinkSquare", (480, 410)), ("PinkButton", None)]),
+    ("Button", [("PinkSquare", (470, 270)), ("PinkButton", None)]),
 ]
 TEST_IDS = [1, 2, 10, 9, 14, 15, 4, 3, 1, 2, 11, 8, 16, 14, 15]
 
@@ -217,7 +223,7 @@ def test_killing_and_restarting_the_server_loses_no_acknowledged_event(page, ser
     page.wait_for_selector("#finish")
     gesture(page, "BlueBlock1", "BlueBlock3")
     performed(page, 1)
-    gesture(page, "GreenSquare", (440, 300))
+    gesture(page, "GreenSquare", (170, 270))
     performed(page, 2)
     acknowledged = db_rows(server)
     server.kill()
@@ -252,8 +258,8 @@ def test_screenshot_of_a_session_with_analysis(page, server, tmp_path):
         page.click("#next-instruction")
     page.click("#begin")
     page.wait_for_selector("#finish")
-    for k, (obj, target, _) in enumerate(EVERY_PRIMITIVE[3:7]):
-        gesture(page, obj, target)
+    for k, (obj, target, _, grab) in enumerate(EVERY_PRIMITIVE[3:7]):
+        gesture(page, obj, target, grab)
         performed(page, k + 1)
     page.wait_for_selector("#options-count")
     assert int(page.text_content("#options-count").split()[0]) > 0

@@ -4,7 +4,7 @@
 
 import { onConnection, persist, request } from "./api.js";
 import { Analysis } from "./analysis.js";
-import { Tabletop, positionsFromEvents } from "./tabletop.js";
+import { Tabletop } from "./tabletop.js";
 
 const DESCRIPTIONS = {
   "Stacking(BlueBlock1)": "Drag blue block 1 onto block 3.",
@@ -62,7 +62,7 @@ function showAction(name, reason) {
 }
 
 function draw() {
-  tabletop.render(session.state, positionsFromEvents(events));
+  tabletop.render(session.state, tabletop.positions(events));
   tabletop.lock(busy || !running());
   $("state").textContent = stateText(session.state);
   $("state").dataset.state = session.state;
@@ -208,7 +208,7 @@ async function main() {
     if (!up && busy) $("save-status").textContent = "server unreachable: waiting to save…";
   });
   domain = (await persist("GET", "/api/domain")).data;
-  tabletop = new Tabletop($("table"), perform);
+  tabletop = new Tabletop($("table"), domain.scene, perform);
   analysis = new Analysis(domain);
   $("new-session").addEventListener("submit", create);
   setInterval(tick, 1000);

@@ -1,19 +1,12 @@
-// The virtual tabletop: draws DESIGN.md's seven objects from the domain state plus where objects were
-// put down, and turns a drag or a click into the primitive it means. Whether that primitive is
+// The virtual tabletop: the renderer's top-down view (optseg.perception.scene, served in /api/domain as
+// `scene`: its colours, sizes, hook, button and stacking offset), drawn from the domain state plus where
+// objects were put down; a drag or a click becomes the primitive it means. Whether that primitive is
 // applicable is the domain table's business (and, finally, the server's), not this file's.
 
 const NS = "http://www.w3.org/2000/svg";
-const W = 800, H = 480, MARGIN = 40;
-const BLOCK = 64;
-const HOOK = { x: 640, y: 140 };          // where a hung shape's centre sits
-const BUTTON = { x: 620, y: 390 };
-const HOME = {                            // positions on the table before anything is moved
-  BlueBlock1: { x: 100, y: 400 }, BlueBlock2: { x: 200, y: 400 }, BlueBlock3: { x: 330, y: 400 },
-  GreenSquare: { x: 440, y: 160 }, GreenCircle: { x: 520, y: 170 }, PinkSquare: { x: 500, y: 400 },
-};
-const COLOURS = { BlueBlock1: "#4f8ef7", BlueBlock2: "#2f6fdb", BlueBlock3: "#1d4fa8", green: "#2e9e4f",
-  pink: "#f28cc0", buttonOff: "#9c2f62", buttonOn: "#ff3fa0" };
-const CLICK = 6;                          // a pointer that moved less than this (SVG units) clicked
+const MARGIN = 30;          // an object put down is kept this far inside the table's edge
+const CLICK = 6;            // a pointer that moved less than this (reference pixels) clicked
+const REACH = 40;           // how near the hook or the button a drop must land
 
 export function parts(state) {
   return { blue: Math.floor(state / 9), green: Math.floor(state / 3) % 3, pink: state % 3 };
@@ -24,36 +17,9 @@ export function objectOf(actionName) {
   return m ? m[1] : null;
 }
 
-// Where each movable object was last put down on the table, replayed from the session's events.
-export function positionsFromEvents(events) {
-  const pos = structuredClone(HOME);
-  for (const e of events) {
-    const obj = objectOf(e.action);
-    if (obj && obj in pos && e.x !== null && e.y !== null && /^(Moving|Unstacking|Unhanging|Uncovering)/.test(e.action)) {
-      pos[obj] = { x: e.x, y: e.y };
-    }
-  }
-  return pos;
-}
-
-function clamp(p) {
-  return { x: Math.min(W - MARGIN, Math.max(MARGIN, p.x)), y: Math.min(H - MARGIN, Math.max(MARGIN, p.y)) };
-}
-
-function layout(state, pos) {
-  const { blue, green, pink } = parts(state);
-  const base = pos.BlueBlock3;
-  const level = (k) => ({ x: base.x, y: base.y - k * BLOCK });
-  return {
-    BlueBlock3: base,
-    BlueBlock1: blue === 1 || blue === 3 ? level(1) : pos.BlueBlock1,
-    BlueBlock2: blue === 2 ? level(1) : blue === 3 ? level(2) : pos.BlueBlock2,
-    GreenSquare: green === 1 ? HOOK : pos.GreenSquare,
-    GreenCircle: green === 2 ? HOOK : pos.GreenCircle,
-    PinkSquare: pink === 0 ? BUTTON : pos.PinkSquare,
-    height: blue === 0 ? 0 : blue === 3 ? 2 : 1,
-  };
-}
+const rgb = (c) => `rgb(${c[0]},${c[1]},${c[2]})`;
+const point = (xy) => ({ x: xy[0], y: xy[1] });
+const near = (p, q, r) => Math.hypot(p.x - q.x, p.y - q.y) <= r;
 
 function el(name, attrs, parent) {
   const node = document.createElementNS(NS, name);
@@ -62,42 +28,18 @@ function el(name, attrs, parent) {
   return node;
 }
 
-function overStack(p, at) {
-  const top = at.BlueBlock3.y - at.height * BLOCK;
-  return Math.abs(p.x - at.BlueBlock3.x) <= BLOCK * 0.8 && p.y >= top - BLOCK && p.y <= at.BlueBlock3.y + BLOCK / 2;
-}
-const near = (p, q, r) => Math.hypot(p.x - q.x, p.y - q.y) <= r;
-
-// The primitive a drop of `obj` with its centre at `p` (SVG units) means in `state`; null where nothing changed.
-export function classify(obj, p, state, at, moved) {
-  const { blue, green, pink } = parts(state);
-  if (obj === "PinkButton") return moved < CLICK ? "Pushing(PinkButton)" : null;
-  if (moved < CLICK) return null;
-  if (obj === "BlueBlock3") return "Moving(BlueBlock3)";
-  if (obj === "BlueBlock1" || obj === "BlueBlock2") {
-    const stacked = obj === "BlueBlock1" ? blue === 1 || blue === 3 : blue === 2 || blue === 3;
-    if (overStack(p, at)) return stacked ? null : `Stacking(${obj})`;
-    return stacked ? `Unstacking(${obj})` : `Moving(${obj})`;
-  }
-  if (obj === "GreenSquare" || obj === "GreenCircle") {
-    const hung = green === (obj === "GreenSquare" ? 1 : 2);
-    if (near(p, HOOK, 60)) return hung ? null : `Hanging(${obj})`;
-    return hung ? `Unhanging(${obj})` : `Moving(${obj})`;
-  }
-  if (obj === "PinkSquare") {
-    if (near(p, BUTTON, 55)) return pink === 0 ? null : "Covering(PinkSquare)";
-    return pink === 0 ? "Uncovering(PinkSquare)" : "Moving(PinkSquare)";
-  }
-  return null;
-}
-
 export class Tabletop {
-  // `onAction(name, point)` is called with the primitive a gesture meant and the drop point.
-  constructor(svg, onAction) {
+  // `onAction(name, point)` is called with the primitive a gesture meant and where the object was put down.
+  constructor(svg, scene, onAction) {
     this.svg = svg;
+    this.scene = scene;
     this.onAction = onAction;
+    [this.width, this.height] = scene.size;
+    this.hook = point(scene.hook);
+    this.button = point(scene.button);
+    svg.setAttribute("viewBox", `0 0 ${this.width} ${this.height}`);
     this.state = 0;
-    this.pos = structuredClone(HOME);
+    this.pos = this.home();
     this.locked = true;
     this.drag = null;
     svg.addEventListener("pointerdown", (ev) => this.down(ev));
@@ -106,14 +48,74 @@ export class Tabletop {
     svg.addEventListener("pointercancel", () => this.cancel());
   }
 
+  home() {
+    return Object.fromEntries(Object.entries(this.scene.home).map(([name, xy]) => [name, point(xy)]));
+  }
+
+  // Where each movable object was last put down on the table, replayed from the session's events.
+  positions(events) {
+    const pos = this.home();
+    for (const e of events) {
+      const obj = objectOf(e.action);
+      if (obj in pos && e.x !== null && e.y !== null && /^(Moving|Unstacking|Unhanging|Uncovering)/.test(e.action)) {
+        pos[obj] = { x: e.x, y: e.y };
+      }
+    }
+    return pos;
+  }
+
+  layout(state, pos) {
+    const { blue, green, pink } = parts(state);
+    const [dx, dy] = this.scene.stack_offset;
+    const on = (base) => ({ x: base.x + dx, y: base.y + dy });
+    const b3 = pos.BlueBlock3;
+    const b1 = blue === 1 || blue === 3 ? on(b3) : pos.BlueBlock1;
+    return {
+      BlueBlock3: b3,
+      BlueBlock1: b1,
+      BlueBlock2: blue === 2 ? on(b3) : blue === 3 ? on(b1) : pos.BlueBlock2,
+      GreenSquare: green === 1 ? this.hook : pos.GreenSquare,
+      GreenCircle: green === 2 ? this.hook : pos.GreenCircle,
+      PinkSquare: pink === 0 ? this.button : pos.PinkSquare,
+      PinkButton: this.button,
+    };
+  }
+
+  overStack(p, at) {
+    const half = this.scene.looks.BlueBlock3.size / 2 + 8;
+    return Math.abs(p.x - at.BlueBlock3.x) <= half && Math.abs(p.y - at.BlueBlock3.y) <= half;
+  }
+
+  // The primitive a drop of `obj` with its centre at `p` means in `state`; null where nothing changed.
+  classify(obj, p, at, moved) {
+    const { blue, green, pink } = parts(this.state);
+    if (obj === "PinkButton") return moved < CLICK ? "Pushing(PinkButton)" : null;
+    if (moved < CLICK) return null;
+    if (obj === "BlueBlock3") return "Moving(BlueBlock3)";
+    if (obj === "BlueBlock1" || obj === "BlueBlock2") {
+      const stacked = obj === "BlueBlock1" ? blue === 1 || blue === 3 : blue === 2 || blue === 3;
+      if (this.overStack(p, at)) return stacked ? null : `Stacking(${obj})`;
+      return stacked ? `Unstacking(${obj})` : `Moving(${obj})`;
+    }
+    if (obj === "GreenSquare" || obj === "GreenCircle") {
+      const hung = green === (obj === "GreenSquare" ? 1 : 2);
+      if (near(p, this.hook, REACH)) return hung ? null : `Hanging(${obj})`;
+      return hung ? `Unhanging(${obj})` : `Moving(${obj})`;
+    }
+    if (obj === "PinkSquare") {
+      if (near(p, this.button, REACH)) return pink === 0 ? null : "Covering(PinkSquare)";
+      return pink === 0 ? "Uncovering(PinkSquare)" : "Moving(PinkSquare)";
+    }
+    return null;
+  }
+
   lock(flag) {
     this.locked = flag;
     this.svg.classList.toggle("locked", flag);
   }
 
-  point(ev) {
-    const m = this.svg.getScreenCTM().inverse();
-    const p = new DOMPoint(ev.clientX, ev.clientY).matrixTransform(m);
+  toTable(ev) {
+    const p = new DOMPoint(ev.clientX, ev.clientY).matrixTransform(this.svg.getScreenCTM().inverse());
     return { x: p.x, y: p.y };
   }
 
@@ -122,32 +124,32 @@ export class Tabletop {
     if (this.locked || !node || this.drag) return;
     ev.preventDefault();
     this.svg.setPointerCapture(ev.pointerId);
-    const start = this.point(ev);
-    this.drag = { obj: node.dataset.obj, node, start, last: start };
-    if (node.dataset.obj !== "PinkButton") node.parentNode.appendChild(node);   // drawn on top while dragged
+    this.drag = { obj: node.dataset.obj, node, start: this.toTable(ev) };
+    if (node.dataset.obj !== "PinkButton") {
+      node.parentNode.appendChild(node);      // carried above everything else, a little brighter (as the renderer lifts)
+      node.classList.add("lifted");
+    }
   }
 
   move(ev) {
-    if (!this.drag) return;
-    const p = this.point(ev);
-    this.drag.last = p;
-    if (this.drag.obj !== "PinkButton") {
-      this.drag.node.setAttribute("transform", `translate(${p.x - this.drag.start.x} ${p.y - this.drag.start.y})`);
-    }
+    if (!this.drag || this.drag.obj === "PinkButton") return;
+    const p = this.toTable(ev);
+    this.drag.node.setAttribute("transform", `translate(${p.x - this.drag.start.x} ${p.y - this.drag.start.y})`);
   }
 
   up(ev) {
     if (!this.drag) return;
     const { obj, start } = this.drag;
-    const p = this.point(ev);
+    const p = this.toTable(ev);
     this.drag = null;
-    const at = layout(this.state, this.pos);
-    const centre = at[obj] || BUTTON;
-    const dropped = { x: centre.x + p.x - start.x, y: centre.y + p.y - start.y };
-    const drop = clamp(dropped);
-    const action = classify(obj, dropped, this.state, at, Math.hypot(p.x - start.x, p.y - start.y));
+    const at = this.layout(this.state, this.pos);
+    const dropped = { x: at[obj].x + p.x - start.x, y: at[obj].y + p.y - start.y };
+    const action = this.classify(obj, dropped, at, Math.hypot(p.x - start.x, p.y - start.y));
     this.render(this.state, this.pos);       // snap back; the acknowledged state redraws it where it belongs
-    if (action) this.onAction(action, { x: Math.round(drop.x * 10) / 10, y: Math.round(drop.y * 10) / 10 });
+    if (action) {
+      const clamp = (v, hi) => Math.round(Math.min(hi - MARGIN, Math.max(MARGIN, v)) * 10) / 10;
+      this.onAction(action, { x: clamp(dropped.x, this.width), y: clamp(dropped.y, this.height) });
+    }
   }
 
   cancel() {
@@ -155,42 +157,40 @@ export class Tabletop {
     this.render(this.state, this.pos);
   }
 
+  // Each object as the renderer draws it: a dark rim, then its colour; squares and discs.
+  shape(obj, c, parent) {
+    const look = this.scene.looks[obj];
+    const g = el("g", { "data-obj": obj, id: obj }, parent);
+    const rim = this.scene.edge_width;
+    for (const [size, colour] of [[look.size, this.scene.edge_rgb], [look.size - 2 * rim, look.rgb]]) {
+      if (look.shape === "disc") el("circle", { cx: c.x, cy: c.y, r: size / 2, fill: rgb(colour) }, g);
+      else el("rect", { x: c.x - size / 2, y: c.y - size / 2, width: size, height: size, fill: rgb(colour) }, g);
+    }
+    return g;
+  }
+
   render(state, pos) {
     this.state = state;
     this.pos = pos;
-    const at = layout(state, pos);
-    const { blue, pink } = parts(state);
-    const svg = this.svg;
+    const s = this.scene, svg = this.svg, at = this.layout(state, pos);
     svg.replaceChildren();
-    el("rect", { x: 0, y: 0, width: W, height: H, rx: 12, fill: "#d7b98e", stroke: "#8d6e4a", "stroke-width": 4 }, svg);
-    // The hook: a post from the top edge ending in a curl.
-    const hook = el("g", { id: "hook", "data-zone": "hook" }, svg);
-    el("rect", { x: HOOK.x - 5, y: 10, width: 10, height: 70, fill: "#6d6d6d" }, hook);
-    el("path", { d: `M ${HOOK.x} 80 q 0 24 -18 24`, stroke: "#6d6d6d", "stroke-width": 8, fill: "none" }, hook);
-    el("circle", { cx: HOOK.x, cy: HOOK.y, r: 60, fill: "none", stroke: "#8d6e4a", "stroke-dasharray": "4 6" }, hook);
-    // The pink button (lit when pushed); clickable when uncovered.
-    const lit = pink === 2;
-    const button = el("g", { "data-obj": "PinkButton", id: "PinkButton", class: lit ? "lit" : "" }, svg);
-    el("circle", { cx: BUTTON.x, cy: BUTTON.y, r: 34, fill: lit ? "#fff176" : "#7a7a7a" }, button);
-    el("circle", { cx: BUTTON.x, cy: BUTTON.y, r: 26, fill: lit ? COLOURS.buttonOn : COLOURS.buttonOff }, button);
-    // Blue blocks: base first, then what sits on it, so the stack draws bottom-up.
-    const order = ["BlueBlock3", ...(blue === 2 ? ["BlueBlock2", "BlueBlock1"] : ["BlueBlock1", "BlueBlock2"])];
-    for (const obj of order) {
-      const c = at[obj];
-      const g = el("g", { "data-obj": obj, id: obj }, svg);
-      el("rect", { x: c.x - BLOCK / 2, y: c.y - BLOCK / 2, width: BLOCK, height: BLOCK, rx: 4, fill: COLOURS[obj],
-        stroke: "#0d2b5e", "stroke-width": 2 }, g);
-      const label = el("text", { x: c.x, y: c.y + 7, "text-anchor": "middle", fill: "#fff", "font-size": 22,
-        "font-weight": "bold", "pointer-events": "none" }, g);
-      label.textContent = obj.slice(-1);
+    el("rect", { x: 0, y: 0, width: this.width, height: this.height, fill: rgb(s.table_rgb) }, svg);
+    const h = this.hook;
+    el("line", { x1: h.x, y1: h.y - 30, x2: h.x, y2: h.y, stroke: rgb(s.hook_rgb), "stroke-width": 5 }, svg);
+    el("circle", { cx: h.x, cy: h.y - 30, r: 8, fill: rgb(s.hook_rgb), id: "hook" }, svg);
+    el("circle", { cx: this.button.x, cy: this.button.y, r: s.socket_diameter / 2, fill: rgb(s.socket_rgb) }, svg);
+    for (const obj of ["PinkButton", "BlueBlock3", "BlueBlock1", "BlueBlock2", "GreenSquare", "GreenCircle", "PinkSquare"]) {
+      const g = this.shape(obj, at[obj], svg);
+      if (obj === "PinkButton" && parts(state).pink === 2) {
+        g.classList.add("lit");
+        el("circle", { cx: at[obj].x, cy: at[obj].y, r: s.lit_diameter / 2, fill: rgb(s.lit_rgb) }, g);
+      }
+      if (obj.startsWith("BlueBlock")) {
+        const label = el("text", { x: at[obj].x, y: at[obj].y + 4, "text-anchor": "middle", fill: "#fff",
+          "font-size": 11, "pointer-events": "none" }, g);
+        label.textContent = obj.slice(-1);
+      }
     }
-    const sq = at.GreenSquare, ci = at.GreenCircle, ps = at.PinkSquare;
-    const gs = el("g", { "data-obj": "GreenSquare", id: "GreenSquare" }, svg);
-    el("rect", { x: sq.x - 30, y: sq.y - 30, width: 60, height: 60, fill: COLOURS.green, stroke: "#1b5e20", "stroke-width": 2 }, gs);
-    const gc = el("g", { "data-obj": "GreenCircle", id: "GreenCircle" }, svg);
-    el("circle", { cx: ci.x, cy: ci.y, r: 30, fill: COLOURS.green, stroke: "#1b5e20", "stroke-width": 2 }, gc);
-    const pk = el("g", { "data-obj": "PinkSquare", id: "PinkSquare" }, svg);
-    el("rect", { x: ps.x - 40, y: ps.y - 40, width: 80, height: 80, rx: 4, fill: COLOURS.pink, stroke: "#ad1457", "stroke-width": 2 }, pk);
     svg.dataset.state = String(state);
   }
 }

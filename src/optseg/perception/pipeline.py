@@ -22,9 +22,10 @@ from .scene import Frame
 from .track import Tracker
 
 # through_vision: 640×480 (the tracker's stacks need rims of 3+ pixels and rings between them), and the
-# fewest frames a step can have — a hand seen while reaching, acting and leaving, then two still frames.
+# fewest frames a step can have — a hand seen while reaching, acting and leaving, then three still frames
+# (two that agree make a snapshot; the third lets one frame fail).
 VISION_FRAME = Frame(640, 480)
-VISION_TIMING = Timing(fps=15.0, still=2, reach=1, act=1, leave=1)
+VISION_TIMING = Timing(fps=15.0, still=3, reach=1, act=1, leave=1)
 EXTRA_COLUMNS = ("frame_start", "frame_end", "reason")
 
 

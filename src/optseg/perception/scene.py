@@ -35,7 +35,7 @@ class ObjectLook:
 BLUE_RGB, GREEN_RGB, PINK_RGB, BUTTON_RGB = (40, 90, 210), (40, 165, 70), (240, 55, 85), (200, 40, 70)
 
 LOOKS = {look.name: look for look in (
-    ObjectLook("BlueBlock1", "blue", BLUE_RGB, "square", 46),
+    ObjectLook("BlueBlock1", "blue", BLUE_RGB, "square", 48),
     ObjectLook("BlueBlock2", "blue", BLUE_RGB, "square", 26),
     ObjectLook("BlueBlock3", "blue", BLUE_RGB, "square", 72),
     ObjectLook("GreenSquare", "green", GREEN_RGB, "square", 44),

@@ -2,6 +2,7 @@
 Table IV), the bottleneck baseline (Fig. 5) — into ``results.json``, CSV tables, figures and one report."""
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import dataclass
@@ -99,13 +100,20 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
                                       for k in SUPPORT_SWEEP},
                     "paper_by_label": report.PAPER_OPTION_COUNTS, "mdp_observed_pairs": int(mdp.observed.sum())},
         "learning": learning,
-        "environment": {"python": platform.python_version(), "numpy": np.__version__,
-                        "platform": platform.platform()},
+        "environment": _environment(),
     }
     results["runtime_s"] = round(time.perf_counter() - started, 2)
     report.write_report(out, results)
     write_json(out / "results.json", results)
     return results
+
+
+def _environment() -> dict:
+    from importlib.metadata import version
+
+    packages = {name: version(name) for name in ("numpy", "scipy", "numba", "gymnasium", "matplotlib")}
+    return {"python": platform.python_version(), **packages, "platform": platform.platform(),
+            "cpus": os.cpu_count()}
 
 
 def table4_rows(learning) -> list[dict]:

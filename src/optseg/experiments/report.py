@@ -39,10 +39,19 @@ def _cell(value) -> str:
     return html.escape(str(value))
 
 
+PIPELINE = """<pre class=note>
+ demonstrations (18 people, 20 min each) ──► transition model T_ij per person and over everyone
+        │                                       └─► boundaries where T_ij &lt; mean_i max_j T_ij ──► segments
+        │                                                                                          └─► options
+        └─► learned MDP P(s,a,s'), R ──► Q-learning: primitives │ primitives + human-like options │
+                                                              primitives + bottleneck options ──► curves, 1/c, IQM + CI
+</pre>"""
+
+
 def _data_section(out, results) -> str:
     d = results["data"]
     p = d["per_participant"]
-    return ("<h2>1. Demonstrations</h2>"
+    return ("<h2>The pipeline</h2>" + PIPELINE + "<h2>1. Demonstrations</h2>"
             f"<p>{d['participants']} participants demonstrated {d['training_primitives']} primitives "
             f"(paper: 18 people, 3,772). Per person: mean {p['mean']:.1f}, SD {p['sd']:.2f}, min {p['min']}, "
             f"max {p['max']} (paper: 210, 34.75, 160, 262). NonMotion rows: {100 * d['non_motion_fraction']:.1f}%. "
@@ -143,8 +152,9 @@ def write_report(out, results) -> None:
     parts = [section(out, results) for section in SECTIONS]
     cfg = results["config"]
     env = results["environment"]
-    footer = (f"<h2>Run</h2><p class=note>optseg {results['optseg_version']}, Python {env['python']}, NumPy "
-              f"{env['numpy']}, {html.escape(env['platform'])}. Config: {html.escape(str(cfg))}. "
+    versions = ", ".join(f"{k} {v}" for k, v in env.items() if k not in ("platform", "cpus"))
+    footer = (f"<h2>Run</h2><p class=note>optseg {results['optseg_version']}; {html.escape(versions)}; "
+              f"{html.escape(env['platform'])}, {env['cpus']} CPUs. Config: {html.escape(str(cfg))}. "
               f"Run time {results.get('runtime_s', 0):.1f} s.</p>")
     page = (f"<!doctype html><html><head><meta charset=utf-8><title>optseg reproduction</title><style>{STYLE}</style>"
             "</head><body><h1>Human-like action segmentation for option learning — reproduction</h1>"

@@ -110,3 +110,12 @@ def test_failed_write_leaves_no_file(tmp_path, small_log, monkeypatch):
     with pytest.raises(RuntimeError):
         write_log(small_log, tmp_path / "x.csv")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_reproduce_refuses_a_test_log_without_gold_segments(tmp_path, capsys):
+    test = tmp_path / "test.csv"
+    test.write_text("session,step,action,state_before,state_after,segment\n"
+                    "T,0,1,apart|square|covered,1on3|square|covered,1:Stack\n"
+                    "T,1,2,1on3|square|covered,tower|square|covered,\n")
+    assert main(["reproduce", "--test", str(test), "--out", str(tmp_path / "out"), "--quick"]) == 2
+    assert "test.csv, row 2, column 'segment': missing value" in capsys.readouterr().err

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..errors import InputError
 from ..fileio import write_csv, write_json
 from ..logs import DemoLog, read_log
 from ..options import count_by_label, extract_options, save_options
@@ -54,9 +55,19 @@ class ReproduceConfig:
 
 
 def load_data(config: ReproduceConfig) -> tuple[DemoLog, DemoLog]:
+    """The demonstrations and the test log, checked for what the pipeline needs beyond the schema."""
     train = read_log(config.demos) if config.demos else simulate_training(config.participants, config.data_seed)
     test = read_log(config.test) if config.test else simulate_test(seed=config.data_seed)
+    _require(train, train.state_before >= 0, config.demos, "state_before", "options and the MDP need states")
+    _require(train, train.state_after >= 0, config.demos, "state_after", "options and the MDP need states")
+    _require(test, test.segment != "", config.test, "segment", "the test log needs a gold segment on every row")
     return train, test
+
+
+def _require(log: DemoLog, ok: np.ndarray, path, column: str, why: str) -> None:
+    """Rows are numbered in session order, which is the file's order wherever sessions are contiguous."""
+    if not ok.all():
+        raise InputError(f"missing value: {why}", path or "<simulated>", int(np.flatnonzero(~ok)[0]) + 1, column)
 
 
 def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:

@@ -4,6 +4,11 @@ seeded call gives the same result in any process.
 
 Model arrays (from :attr:`TabularMDP.successors`): for pair ``k = s * A + a`` the successors are
 ``succ[ptr[k]:ptr[k+1]]`` with probabilities ``prob`` and cumulative probabilities ``cum``.
+
+Speed notes (measured; results stay bit-identical): every random draw is written in the body of
+:func:`smdp_q_learning` itself — a draw inside a helper function costs a lookup of numba's generator state
+per call, which made the loop ~2x slower than plain C.  The evaluation picks each state's greedy choice once,
+moves a primitive's mass straight to the next step, reuses its buffers and stops once no mass is left.
 """
 from __future__ import annotations
 
@@ -13,17 +18,7 @@ from numba import njit
 OPEN_LOOP = 0
 
 
-@njit(cache=True)
-def _sample(ptr, succ, cum, k):
-    u = np.random.random()
-    lo, hi = ptr[k], ptr[k + 1] - 1
-    for j in range(lo, hi):
-        if u < cum[j]:
-            return succ[j]
-    return succ[hi]
-
-
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _best_value(Q, s, available):
     best = -np.inf
     for c in range(Q.shape[1]):
@@ -42,36 +37,7 @@ def greedy_choice(Q, s, available):
     return arg
 
 
-@njit(cache=True)
-def _explore_choice(Q, s, available, epsilon):
-    """ε-greedy with uniform random tie-breaking among the maximisers."""
-    n = Q.shape[1]
-    if np.random.random() < epsilon:
-        count = 0
-        for c in range(n):
-            if available[s, c]:
-                count += 1
-        pick = np.random.randint(count)
-        for c in range(n):
-            if available[s, c]:
-                if pick == 0:
-                    return c
-                pick -= 1
-    best, arg, ties = -np.inf, -1, 0
-    for c in range(n):
-        if not available[s, c]:
-            continue
-        q = Q[s, c]
-        if q > best:
-            best, arg, ties = q, c, 1
-        elif q == best:
-            ties += 1
-            if np.random.randint(ties) == 0:
-                arg = c
-    return arg
-
-
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _option_action(o, x, position, kind, sequence, length, policy, members, subgoal):
     """The option's action at ``x`` and ``position``, or -1 where it terminates there."""
     if kind[o] == OPEN_LOOP:
@@ -100,13 +66,38 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
     returns = np.full(episodes, np.nan)
     steps = np.zeros(episodes, dtype=np.int64)
     visits = np.zeros((episodes if count_visits else 0, n_states), dtype=np.int32)
+    n_choices = available.shape[1]
+    n_available = np.zeros(n_states, dtype=np.int64)
+    for s in range(n_states):
+        for c in range(n_choices):
+            if available[s, c]:
+                n_available[s] += 1
     for e in range(episodes):
         s = start_pool[np.random.randint(len(start_pool))]
         t = 0
         if count_visits:
             visits[e, s] += 1
         while t < cap and s != goal:
-            c = _explore_choice(Q, s, available, epsilon)
+            # ε-greedy with uniform random tie-breaking among the maximisers
+            if np.random.random() < epsilon:
+                pick = np.random.randint(n_available[s])
+                for c in range(n_choices):
+                    if available[s, c]:
+                        if pick == 0:
+                            break
+                        pick -= 1
+            else:
+                best, c, ties = -np.inf, -1, 0
+                for cc in range(n_choices):
+                    if not available[s, cc]:
+                        continue
+                    q = Q[s, cc]
+                    if q > best:
+                        best, c, ties = q, cc, 1
+                    elif q == best:
+                        ties += 1
+                        if np.random.randint(ties) == 0:
+                            c = cc
             x, total, discount, position = s, 0.0, 1.0, 0
             while t < cap:
                 if c < n_actions:
@@ -117,7 +108,14 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
                     a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members, subgoal)
                     if a < 0:
                         break
-                x = _sample(ptr, succ, cum, x * n_actions + a)
+                k = x * n_actions + a
+                lo, hi = ptr[k], ptr[k + 1] - 1
+                x = succ[hi]
+                u = np.random.random()
+                for j in range(lo, hi):
+                    if u < cum[j]:
+                        x = succ[j]
+                        break
                 total += discount * reward_next[x]
                 discount *= gamma
                 position += 1
@@ -142,31 +140,44 @@ def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, k
     """Expected undiscounted total reward of the greedy policy from ``start``, exactly, over at most ``cap``
     primitive steps: probability mass flows forward in time through primitives and options."""
     n_states = available.shape[0]
+    greedy = np.empty(n_states, dtype=np.int64)
+    for s in range(n_states):
+        greedy[s] = greedy_choice(Q, s, available)
     mass = np.zeros((cap + 1, n_states))
     mass[0, start] = 1.0
-    total = 0.0
+    d = np.zeros(n_states)
+    nd = np.zeros(n_states)
+    total, last = 0.0, 0     # mass only flows forward: nothing is left to move once t passes ``last``
     for t in range(cap):
+        if t > last:
+            break
         for s in range(n_states):
             m = mass[t, s]
             if m == 0.0 or s == goal:
                 continue
-            c = greedy_choice(Q, s, available)
-            d = np.zeros(n_states)
+            c = greedy[s]
+            if c < n_actions:
+                k = s * n_actions + c
+                for j in range(ptr[k], ptr[k + 1]):
+                    p = m * prob[j]
+                    total += p * reward_next[succ[j]]
+                    if succ[j] != goal:
+                        mass[t + 1, succ[j]] += p
+                        last = max(last, t + 1)
+                continue
+            d[:] = 0.0
             d[s] = m
             position, tt, live = 0, t, True
             while tt < cap and live:
-                nd = np.zeros(n_states)
+                nd[:] = 0.0
                 live = False
                 for x in range(n_states):
                     if d[x] == 0.0:
                         continue
-                    if c < n_actions:
-                        a = c if position == 0 else -1
-                    else:
-                        a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members,
-                                           subgoal)
+                    a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members, subgoal)
                     if a < 0:
                         mass[tt, x] += d[x]
+                        last = max(last, tt)
                         continue
                     k = x * n_actions + a
                     for j in range(ptr[k], ptr[k + 1]):
@@ -175,7 +186,7 @@ def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, k
                         if succ[j] != goal:
                             nd[succ[j]] += p
                             live = True
-                d = nd
+                d, nd = nd, d
                 position += 1
                 tt += 1
     return total

@@ -45,9 +45,9 @@ def count_transitions(sequences, n_symbols: int) -> np.ndarray:
     """``counts[i, j]`` = number of times ``j`` directly follows ``i`` inside a sequence."""
     codes, offsets = flatten(sequences)
     _check_codes(codes, n_symbols)
-    within = within_pairs(offsets, len(codes))
-    pair = codes[:-1][within] * n_symbols + codes[1:][within]
-    return np.bincount(pair, minlength=n_symbols * n_symbols).reshape(n_symbols, n_symbols)
+    from .counting import count_pairs   # the compiled pass (perf issue); imported here to keep this edit local
+
+    return count_pairs(codes, offsets, n_symbols)
 
 
 def _check_codes(codes: np.ndarray, n_symbols: int) -> None:

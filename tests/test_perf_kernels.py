@@ -1,0 +1,235 @@
+"""The compiled learning kernels against a slow, obviously correct pure-Python reference.
+
+The reference replays the kernels' random stream: numba's ``np.random.seed(seed)`` seeds MT19937 with the
+seed's low 32 bits, and its ``random()``/``randint(n)`` draw exactly as NumPy's legacy ``RandomState``
+(``random_sample()``/``randint(n)``, no draw for ``n == 1``) — the first test pins that fact down.  Given
+the same draws, Q tables, step counts and visit counts must be identical, bit for bit.  The greedy return
+is computed here by plain recursion over the probability tree, a different order of sums, so it must agree
+to rounding only.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+from numba import njit
+
+from optseg.domains import TABLETOP
+from optseg.options.option import PolicyOption, SequenceOption
+from optseg.rl.choices import build_choices
+from optseg.rl.learn import LearningParams, run_learning
+from optseg.rl.mdp import TabularMDP
+
+
+@njit(cache=False)
+def _numba_draws(seed, bounds):
+    np.random.seed(seed)
+    out = np.empty(2 * len(bounds))
+    for i in range(len(bounds)):
+        out[2 * i] = np.random.random()
+        out[2 * i + 1] = np.random.randint(bounds[i])
+    return out
+
+
+def test_numba_stream_is_legacy_randomstate_on_the_low_32_bits():
+    bounds = np.array([1, 2, 3, 17, 16, 1, 100, 5, 1, 2**20 + 3] * 30, dtype=np.int64)
+    for seed in (0, 7, 2**32 + 7, 2**62 + 12345):
+        rs = np.random.RandomState(seed % 2**32)
+        expected = [v for n in bounds for v in (rs.random_sample(), rs.randint(n))]
+        assert np.array_equal(_numba_draws(np.int64(seed), bounds), np.array(expected, dtype=float))
+
+
+# --- the reference --------------------------------------------------------------------------------------
+
+def _successors(P, s, a):
+    return [(y, P[s, a, y]) for y in range(P.shape[2]) if P[s, a, y] > 0]
+
+
+def _action(option, n_actions, c, x, position):
+    """Primitive ``c`` plays once; an option plays until its own termination says stop."""
+    if c < n_actions:
+        return c if position == 0 else None
+    o = option[c - n_actions]
+    if isinstance(o, SequenceOption):
+        return None if o.termination(x, position) else o.policy(x, position)
+    return None if position > 0 and o.termination(x) else o.policy(x)
+
+
+def _allowed(option, n_actions, s):
+    return list(range(n_actions)) + [n_actions + i for i, o in enumerate(option) if o.initiation(s)]
+
+
+def reference_greedy_return(Q, mdp, options, start, cap):
+    """E[undiscounted reward within ``cap`` primitive steps] of the greedy policy (first maximiser)."""
+    A, r = mdp.n_actions, mdp.reward_next
+    greedy = {s: max(_allowed(options, A, s), key=lambda c: (Q[s][c], -c)) for s in range(mdp.n_states)}
+
+    @lru_cache(maxsize=None)
+    def value(s, t):
+        if s == mdp.goal or t >= cap:
+            return 0.0
+        return run(s, greedy[s], 0, t)
+
+    @lru_cache(maxsize=None)
+    def run(x, c, position, t):
+        a = _action(options, A, c, x, position)
+        if a is None:
+            return value(x, t)
+        if t >= cap:
+            return 0.0
+        return sum(p * (r[y] + (0.0 if y == mdp.goal else run(y, c, position + 1, t + 1)))
+                   for y, p in _successors(mdp.P, x, a))
+
+    return value(start, 0)
+
+
+def reference_learning(mdp, options, gamma, seed, params, start_pool, evaluate_from, count_visits):
+    """Macro-Q learning written out plainly, with the kernels' draws in the kernels' order."""
+    rs = np.random.RandomState(seed % 2**32)
+    A, r, goal = mdp.n_actions, mdp.reward_next, mdp.goal
+    n_choices = A + len(options)
+    Q = [[params.q_init] * n_choices for _ in range(mdp.n_states)]
+    returns, steps, visits = [], [], []
+    for _ in range(params.episodes):
+        s = int(start_pool[rs.randint(len(start_pool))])
+        seen = [0] * mdp.n_states
+        seen[s] += 1
+        t = 0
+        while t < params.cap and s != goal:
+            allowed = _allowed(options, A, s)
+            if rs.random_sample() < params.epsilon:
+                c = allowed[rs.randint(len(allowed))]
+            else:          # a running maximum with reservoir sampling among the ties met so far
+                best, c, ties = -np.inf, None, 0
+                for k in allowed:
+                    if Q[s][k] > best:
+                        best, c, ties = Q[s][k], k, 1
+                    elif Q[s][k] == best:
+                        ties += 1
+                        if rs.randint(ties) == 0:
+                            c = k
+            x, total, discount, position = s, 0.0, 1.0, 0
+            while t < params.cap:
+                a = _action(options, A, c, x, position)
+                if a is None:
+                    break
+                u, acc, succ = rs.random_sample(), 0.0, _successors(mdp.P, x, a)
+                x = succ[-1][0]
+                for y, p in succ[:-1]:
+                    acc += p
+                    if u < acc:
+                        x = y
+                        break
+                total += discount * r[x]
+                discount *= gamma
+                position += 1
+                t += 1
+                seen[x] += 1
+                if x == goal:
+                    break
+            target = total if x == goal else total + discount * max(Q[x][k] for k in _allowed(options, A, x))
+            Q[s][c] += params.alpha * (target - Q[s][c])
+            s = x
+        steps.append(t)
+        visits.append(seen)
+        returns.append(reference_greedy_return(Q, mdp, options, evaluate_from, params.eval_cap)
+                       if evaluate_from >= 0 else np.nan)
+    return np.array(Q), np.array(returns), np.array(steps), np.array(visits)
+
+
+# --- small MDPs -----------------------------------------------------------------------------------------
+
+def random_mdp(rng, n_states=6, n_actions=3):
+    """Stochastic: one to three successors per pair, some with probabilities that are not dyadic."""
+    P = np.zeros((n_states, n_actions, n_states))
+    for s in range(n_states):
+        for a in range(n_actions):
+            succ = rng.choice(n_states, size=rng.integers(1, 4), replace=False)
+            w = rng.integers(1, 7, size=len(succ)).astype(float)
+            P[s, a, succ] = w / w.sum()
+    return TabularMDP(P, start=0, goal=n_states - 1, observed=np.ones((n_states, n_actions), bool))
+
+
+def random_options(rng, mdp):
+    S, A = mdp.n_states, mdp.n_actions
+    options = [SequenceOption(int(rng.integers(S - 1)), tuple(int(a) for a in rng.integers(A, size=k)), 0)
+               for k in (2, 3, 2)]
+    for _ in range(2):
+        members = rng.random(S) < 0.6
+        subgoal = int(rng.integers(S))
+        members[subgoal] = False
+        members[rng.integers(S)] = True
+        options.append(PolicyOption(members, rng.integers(A, size=S).astype(np.int32), subgoal))
+    return options
+
+
+def _compare(mdp, options, gamma, seed, params, start_pool=None, evaluate_from=None, count_visits=True):
+    pool = np.setdiff1d(np.arange(mdp.n_states), [mdp.goal]) if start_pool is None else np.asarray(start_pool)
+    start = mdp.start if evaluate_from is None else evaluate_from
+    run = run_learning(mdp, build_choices(options, mdp.n_states, mdp.n_actions), gamma, seed, params,
+                       start_pool=pool, evaluate_from=start, count_visits=count_visits)
+    Q, returns, steps, visits = reference_learning(mdp, options, gamma, seed, params, pool, start, count_visits)
+    assert np.array_equal(run.Q, Q)                    # bit for bit
+    assert np.array_equal(run.steps, steps)
+    if count_visits:
+        assert np.array_equal(run.visits, visits)
+    np.testing.assert_allclose(run.returns, returns, rtol=1e-12, atol=1e-12)
+    return run
+
+
+@pytest.mark.parametrize("case", range(4))
+def test_smdp_q_learning_matches_the_reference_on_random_mdps(case):
+    rng = np.random.default_rng(100 + case)
+    mdp = random_mdp(rng)
+    options = random_options(rng, mdp) if case % 2 else []
+    # q_init above every return makes ties frequent (every untried choice ties), which exercises the
+    # reservoir draws; a huge seed checks that only its low 32 bits count, as in numba.
+    params = LearningParams(alpha=0.3, epsilon=0.25, q_init=[0.0, 25.0][case // 2], episodes=60, cap=12,
+                            eval_cap=9)
+    run = _compare(mdp, options, [0.5, 0.9, 1.0, 0.3][case], [1, 2**40 + 3, 99, 2**62 + 1][case], params)
+    assert run.steps.sum() > params.episodes     # the episodes really walked
+
+
+def test_primitive_q_learning_on_the_tabletop_matches_the_reference():
+    mdp = TabularMDP.from_domain(TABLETOP)
+    params = LearningParams(episodes=40, cap=30, eval_cap=20)
+    run = _compare(mdp, [], 0.8, 12345, params, count_visits=False)
+    assert (run.steps > 0).all()
+
+
+def test_one_start_and_a_different_goal_as_in_bottleneck_discovery():
+    rng = np.random.default_rng(7)
+    mdp = random_mdp(rng, n_states=7, n_actions=4)
+    params = LearningParams(alpha=0.5, epsilon=0.1, episodes=50, cap=15)
+    pool, goal = [2], 4
+    run = run_learning(mdp, None, 0.8, 3, params, start_pool=pool, evaluate_from=-1, goal=goal, count_visits=True)
+    goal_mdp = TabularMDP(mdp.P, mdp.start, goal, mdp.observed)
+    Q, returns, steps, visits = reference_learning(goal_mdp, [], 0.8, 3, params, np.array(pool), -1, True)
+    assert np.array_equal(run.Q, Q) and np.array_equal(run.steps, steps) and np.array_equal(run.visits, visits)
+    assert np.isnan(run.returns).all()
+    assert (run.visits[:, 2] >= 1).all()         # every episode starts in the one start state
+
+
+def test_greedy_return_on_a_hand_checked_chain():
+    """0 -a0-> 1 -a0-> 2 (goal), a1 stays; reward −1 then +20; a stochastic first step (½ stay)."""
+    P = np.zeros((3, 2, 3))
+    P[0, 0, [0, 1]] = 0.5
+    P[1, 0, 2] = 1.0
+    P[:, 1, :] = np.eye(3)
+    P[2, 0, 2] = 1.0
+    mdp = TabularMDP(P, 0, 2, np.ones((3, 2), bool))
+    Q = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    from optseg.rl import kernels
+    from optseg.rl.learn import model_arrays
+
+    c = build_choices([], 3, 2)
+    ptr, succ, prob, _ = model_arrays(mdp)
+    value = kernels.greedy_return(Q, c.available, ptr, succ, prob, mdp.reward_next, mdp.goal, 2, c.kind,
+                                  c.sequence, c.length, c.policy, c.members, c.subgoal, 0, 4)
+    # Reach state 1 at step k (probability ½^k) and the goal at step k+1 ≤ 4: reward 20 − k, k = 1..3.
+    # The rest (probability ½^3) is still short of the goal after 4 steps of −1 each.
+    expected = 0.5 * 19 + 0.25 * 18 + 0.125 * 17 + 0.125 * -4
+    assert expected == 15.625
+    assert value == pytest.approx(expected, abs=1e-12)
+    assert value == pytest.approx(reference_greedy_return(Q, mdp, [], 0, 4))

@@ -126,8 +126,8 @@ def test_alignment_and_scores_on_a_hand_checked_case():
     assert align([], [5]) == [(None, 0)]
     truth = build_log(_rows("S", [0, 1, 9, 8], state_index(0, 1, 0)))
     seen_rows = _rows("S", [0, 1, 9, 8], state_index(0, 1, 0))
-    seen_rows[2]["action"] = NON_MOTION + 1                        # Unhanging missed …
-    seen_rows.insert(3, {**seen_rows[2], "step": 3, "state_before": seen_rows[2]["state_after"]})  # … and a spurious one
+    seen_rows[2]["action"] = NON_MOTION + 1                                        # Unhanging missed …
+    seen_rows.insert(3, {**seen_rows[2], "state_before": seen_rows[2]["state_after"]})   # … and a spurious one
     for k, row in enumerate(seen_rows):
         row["step"] = k
     result = score(truth, build_log(seen_rows))

@@ -69,9 +69,6 @@ class Blob:
     def contains(self, x: float, y: float) -> bool:
         return cv2.pointPolygonTest(self.contour, (float(x), float(y)), False) > 0
 
-    def distance(self, other: Blob) -> float:
-        return math.hypot(self.x - other.x, self.y - other.y)
-
 
 def find_blobs(mask: np.ndarray, min_area: float) -> list[Blob]:
     """Blobs of a binary mask, largest first; holes are not blobs, islands inside holes are."""

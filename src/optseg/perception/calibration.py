@@ -2,8 +2,9 @@
 reference layout — all seven objects apart on the table, hook empty, button uncovered, no hand.
 
 Each colour class (blue, green, pink) is found near its nominal hue; its HSV box is measured from the
-pixels (circular hue mean and spread, low percentiles of saturation and value with room for the light to
-dim), and its blobs are matched to objects by size order.  The hand's skin and the button's light are
+pixels (circular hue mean and spread, a low percentile of saturation, a value floor at a fraction of the
+dimmest object's median), and its blobs are matched to objects by size order.  The picture's median
+brightness is kept too, so the tracker can move the value floors with the light.  The hand's skin and the button's light are
 not in that picture and keep the nominal boxes.  Saved as a small JSON file.
 """
 from __future__ import annotations
@@ -17,16 +18,16 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import write_json
 from .blobs import ColourModel, circular_stats, find_blobs, find_footprints, hue_distance, hue_of
-from .scene import HOOK, LOOKS, PINK_RGB, BLUE_RGB, GREEN_RGB, Frame
+from .scene import BLUE_RGB, GREEN_RGB, HOOK_DROP, LOOKS, PINK_RGB, Frame
 
 VERSION = 1
 CLASS_HUES = {"blue": hue_of(BLUE_RGB), "green": hue_of(GREEN_RGB), "pink": hue_of(PINK_RGB)}
+COLOUR_CLASSES = ("blue", "green", "pink", "skin", "lit")
 SKIN = ColourModel((0, 22), 50, 175, 70)
 LIT = ColourModel((24, 42), 110, 255, 140)
 SATURATED = (90, 60)              # minimum S and V of object pixels when looking for them
 V_FRACTION = 0.7                 # of the dimmest object's median value: room for the light to dim, while a
                                  # blurred dark rim stays below it and keeps a stacked block apart from its base
-HOOK_DROP = 30.0                  # reference pixels from the hook's knob down to where a shape hangs
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ class Calibration:
                        for k, v in data["colours"].items()}
             objects = {k: ObjectModel(v["colour"], float(v["area"]), float(v["footprint"]))
                        for k, v in data["objects"].items()}
-            missing = sorted(set(LOOKS) - set(objects)) or sorted({"blue", "green", "pink", "skin", "lit"} - set(colours))
+            missing = sorted(set(LOOKS) - set(objects)) or sorted(set(COLOUR_CLASSES) - set(colours))
             if missing:
                 raise InputError(f"calibration lacks {missing[0]}", path, column="objects")
             return Calibration(int(data["width"]), int(data["height"]), colours, objects,
@@ -143,7 +144,8 @@ def calibrate(image: np.ndarray, path="<frame>") -> Calibration:
                 button = (round(blob.x, 2), round(blob.y, 2))
     return Calibration(width, height, {**colours, "skin": SKIN, "lit": LIT}, objects, _find_hook(hsv, frame, path),
                        button, near=frame.length(40), min_area=round(min_area, 1),
-                       hand_area=round(frame.length(25) ** 2, 1), move=frame.length(12), still=frame.length(5), bridge=bridge,
+                       hand_area=round(frame.length(25) ** 2, 1), move=frame.length(12), still=frame.length(5),
+                       bridge=bridge,
                        table_value=brightness(hsv))
 
 
@@ -171,6 +173,4 @@ def _find_hook(hsv, frame: Frame, path) -> tuple[float, float]:
     knobs = find_blobs(dark, 0.25 * k * k)
     if len(knobs) != 1:
         raise InputError(f"expected the hook's knob as one dark blob, found {len(knobs)}", path)
-    x, y = knobs[0].x, knobs[0].y
-    drop = frame.point((HOOK[0], HOOK[1]))[1] - frame.point((HOOK[0], HOOK[1] - HOOK_DROP))[1]
-    return round(x, 2), round(y + drop, 2)
+    return round(knobs[0].x, 2), round(knobs[0].y + frame.length(HOOK_DROP), 2)

@@ -54,13 +54,13 @@ def _render(args) -> int:
     from .camera import preset
     from .pipeline import script_from_log, truth_rows, write_events
     from .render import SessionRenderer, Timing, reference_frame
-    from .scene import Frame
     from .video import write_video
 
     frame = _size(args.size)
     try:
         camera = preset(args.preset)
-        overrides = {k: getattr(args, k) for k in ("noise", "drift", "blur", "shake", "jpeg") if getattr(args, k) is not None}
+        overrides = {k: getattr(args, k) for k in ("noise", "drift", "blur", "shake", "jpeg")
+                     if getattr(args, k) is not None}
         camera = dataclasses.replace(camera, **overrides)
         timing = dataclasses.replace(Timing(), fps=args.fps)
     except ValueError as err:
@@ -78,7 +78,8 @@ def _render(args) -> int:
     source = str(log.source[log.session == args.session][0]) or "simulated"
     write_events(_beside(out, ".truth.csv"), truth_rows(renderer, args.session, source, segments))
     _write_png(_beside(out, ".reference.png"), reference_frame(frame, camera, args.seed))
-    print(json.dumps({"video": str(out), "frames": count, "steps": len(steps), "seconds": round(count / timing.fps, 2)}))
+    print(json.dumps({"video": str(out), "frames": count, "steps": len(steps),
+                      "seconds": round(count / timing.fps, 2)}))
     return 0
 
 

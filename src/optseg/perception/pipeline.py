@@ -106,7 +106,7 @@ def truth_rows(renderer: SessionRenderer, session: str, source: str = "simulated
             for k, t in enumerate(renderer.truth)]
 
 
-def through_vision(log: DemoLog, preset: str = "webcam", seed: int = 0,
+def through_vision(log: DemoLog, preset: str | Camera = "webcam", seed: int = 0,
                    progress: bool = True) -> tuple[DemoLog, dict]:
     """Render every session of ``log``, perceive it, and return the perceived log and a summary.
 
@@ -114,9 +114,10 @@ def through_vision(log: DemoLog, preset: str = "webcam", seed: int = 0,
     each perceived event carries the segment of the row it aligns with (an inserted event that of the
     nearest aligned row before it, or after it at the start).  The summary scores perception against
     what was drawn (``vs_rendered``) and against ``log`` itself (``vs_input``; they differ where ``log``
-    holds simulated vision errors, which the renderer draws as the true primitive)."""
+    holds simulated vision errors, which the renderer draws as the true primitive).  ``preset`` is a
+    preset's name or any :class:`Camera`."""
     started = time.perf_counter()
-    camera = _preset(preset)
+    camera = preset if isinstance(preset, Camera) else _preset(preset)
     calibration = factory_calibration(VISION_FRAME, camera, seed)
     sessions = log.session_ids
     streams = np.random.SeedSequence(seed).spawn(len(sessions))
@@ -137,7 +138,8 @@ def through_vision(log: DemoLog, preset: str = "webcam", seed: int = 0,
     seconds = time.perf_counter() - started
     vs_rendered, vs_input = score(rendered, perceived), score(log, perceived)
     summary = {
-        "preset": preset, "seed": seed, "frame": [VISION_FRAME.width, VISION_FRAME.height],
+        "preset": preset if isinstance(preset, str) else repr(preset), "seed": seed,
+        "frame": [VISION_FRAME.width, VISION_FRAME.height],
         "frames_per_step": VISION_TIMING.per_step, "sessions": len(sessions), "frames": frames,
         "seconds": round(seconds, 2), "frames_per_second": round(frames / seconds, 1) if seconds else math.nan,
         "precision": vs_rendered["precision"], "recall": vs_rendered["recall"], "f1": vs_rendered["f1"],

@@ -18,7 +18,7 @@ import numpy as np
 from ..domains.tabletop import NON_MOTION, OBJECTS, TABLETOP, state_parts
 from ..simulate import OBJECT_OF_ACTION
 from .camera import Camera, CameraSim
-from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_RGB, LIT_DIAMETER, LIT_RGB, LOOKS,
+from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_DROP, HOOK_RGB, LIT_DIAMETER, LIT_RGB, LOOKS,
                     PALM_AXES, SKIN_RGB, SOCKET_DIAMETER, SOCKET_RGB, SPOTS, STACK_OFFSET, TABLE_RGB, Frame, bgr)
 
 SHIFT = 4                     # fixed-point bits for sub-pixel drawing
@@ -68,7 +68,6 @@ class Layout:
 
     state: int
     poses: dict[str, Pose] = field(default_factory=dict)
-    removed: set[str] = field(default_factory=set)
 
     @classmethod
     def initial(cls, state: int, rng: np.random.Generator) -> Layout:
@@ -122,7 +121,6 @@ class Layout:
         """Perform ``step``; returns the object carried (or None), where the hand goes first and last."""
         if step.remove is not None:
             start = self.poses.pop(step.remove)
-            self.removed.add(step.remove)
             return step.remove, start, Pose(start.x, EXIT_Y)
         if step.action == NON_MOTION:
             spot = Pose(float(rng.uniform(80, 460)), float(rng.uniform(80, 400)))
@@ -168,7 +166,7 @@ class Painter:
         self.background[:] = bgr(TABLE_RGB)
         hook = frame.point(HOOK)
         self._disc(self.background, frame.point(BUTTON), frame.length(SOCKET_DIAMETER), SOCKET_RGB)
-        top = (hook[0], hook[1] - frame.length(30))
+        top = (hook[0], hook[1] - frame.length(HOOK_DROP))
         cv2.line(self.background, _fix(top), _fix(hook), bgr(HOOK_RGB), max(1, round(frame.length(5))),
                  cv2.LINE_AA, SHIFT)
         self._disc(self.background, top, frame.length(16), HOOK_RGB)

@@ -85,7 +85,8 @@ class Tracker:
                 if name != bottom and name not in bottoms:
                     objects[name], on[name] = face, bottom
         if on.get("BlueBlock2") == "BlueBlock3" and "BlueBlock1" not in objects:
-            objects["BlueBlock1"], on["BlueBlock1"], on["BlueBlock2"] = objects["BlueBlock3"], "BlueBlock3", "BlueBlock1"
+            objects["BlueBlock1"] = objects["BlueBlock3"]
+            on.update(BlueBlock1="BlueBlock3", BlueBlock2="BlueBlock1")
         return objects, on
 
     def _match(self, names: list[str], blobs: list[Blob], size: str) -> dict[str, Blob]:

@@ -5,10 +5,12 @@ seeded call gives the same result in any process.
 Model arrays (from :attr:`TabularMDP.successors`): for pair ``k = s * A + a`` the successors are
 ``succ[ptr[k]:ptr[k+1]]`` with probabilities ``prob`` and cumulative probabilities ``cum``.
 
-Speed notes (measured; results stay bit-identical): every random draw is written in the body of
-:func:`smdp_q_learning` itself — a draw inside a helper function costs a lookup of numba's generator state
-per call, which made the loop ~2x slower than plain C.  The evaluation picks each state's greedy choice once,
-moves a primitive's mass straight to the next step, reuses its buffers and stops once no mass is left.
+Speed notes (measured; results stay bit-identical): every random draw is written in the body of the
+learning loop itself — a draw inside a helper function costs a lookup of numba's generator state per call,
+which made the loop ~2x slower than plain C; each state's options are listed once, so a decision scans its
+primitives and the few options it offers, not all of them.  The evaluation picks each state's greedy
+choice once, moves a primitive's mass straight to the next step, reuses its buffers and stops once no mass
+is left.
 """
 from __future__ import annotations
 
@@ -18,12 +20,36 @@ from numba import njit
 OPEN_LOOP = 0
 
 
+@njit(cache=True)
+def _option_lists(available, n_actions):
+    """Per state: how many primitives it offers, and the options it offers, ascending, as
+    ``order[at[s]:at[s+1]]`` — a state offers only a few of the options, so the loops skip the rest."""
+    n_states, n_choices = available.shape
+    n_primitive = np.zeros(n_states, dtype=np.int64)
+    at = np.zeros(n_states + 1, dtype=np.int64)
+    order = np.empty(available[:, n_actions:].sum(), dtype=np.int64)
+    for s in range(n_states):
+        k = at[s]
+        for c in range(n_choices):
+            if available[s, c]:
+                if c < n_actions:
+                    n_primitive[s] += 1
+                else:
+                    order[k] = c
+                    k += 1
+        at[s + 1] = k
+    return n_primitive, at, order
+
+
 @njit(cache=True, inline='always')
-def _best_value(Q, s, available):
+def _best_value(Q, s, available, n_actions, at, order):
     best = -np.inf
-    for c in range(Q.shape[1]):
+    for c in range(n_actions):
         if available[s, c] and Q[s, c] > best:
             best = Q[s, c]
+    for j in range(at[s], at[s + 1]):
+        if Q[s, order[j]] > best:
+            best = Q[s, order[j]]
     return best
 
 
@@ -60,18 +86,28 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
     Returns ``Q``, the greedy expected return after each episode (NaN when ``eval_start < 0``), the
     primitive steps of each episode and, when ``count_visits``, the visits of each state per episode.
     """
+    if available.shape[1] == n_actions:
+        return _learn(None, ptr, succ, cum, reward_next, goal, n_actions, available, kind, sequence, length, policy,
+                      members, subgoal, gamma, alpha, epsilon, q_init, episodes, cap, start_pool,
+                      eval_start, eval_cap, prob, seed, count_visits)
+    return _learn(kind, ptr, succ, cum, reward_next, goal, n_actions, available, kind, sequence, length, policy,
+                  members, subgoal, gamma, alpha, epsilon, q_init, episodes, cap, start_pool,
+                  eval_start, eval_cap, prob, seed, count_visits)
+
+
+@njit(cache=True)
+def _learn(options, ptr, succ, cum, reward_next, goal, n_actions, available, kind, sequence, length, policy,
+           members, subgoal, gamma, alpha, epsilon, q_init, episodes, cap, start_pool,
+           eval_start, eval_cap, prob, seed, count_visits):
+    """The loop of :func:`smdp_q_learning`; ``options`` is ``kind`` or, with no options, ``None``, so that numba
+    compiles a second version without the option branch (the primitive loop then runs ~20% faster)."""
     np.random.seed(seed)
     n_states = available.shape[0]
     Q = np.full((n_states, available.shape[1]), q_init)
     returns = np.full(episodes, np.nan)
     steps = np.zeros(episodes, dtype=np.int64)
     visits = np.zeros((episodes if count_visits else 0, n_states), dtype=np.int32)
-    n_choices = available.shape[1]
-    n_available = np.zeros(n_states, dtype=np.int64)
-    for s in range(n_states):
-        for c in range(n_choices):
-            if available[s, c]:
-                n_available[s] += 1
+    n_primitive, at, order = _option_lists(available, n_actions)
     for e in range(episodes):
         s = start_pool[np.random.randint(len(start_pool))]
         t = 0
@@ -80,16 +116,22 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
         while t < cap and s != goal:
             # ε-greedy with uniform random tie-breaking among the maximisers
             if np.random.random() < epsilon:
-                pick = np.random.randint(n_available[s])
-                for c in range(n_choices):
-                    if available[s, c]:
-                        if pick == 0:
-                            break
-                        pick -= 1
+                pick = np.random.randint(n_primitive[s] + at[s + 1] - at[s])
+                if pick >= n_primitive[s]:
+                    c = order[at[s] + pick - n_primitive[s]]
+                elif n_primitive[s] == n_actions:
+                    c = pick
+                else:
+                    for c in range(n_actions):
+                        if available[s, c]:
+                            if pick == 0:
+                                break
+                            pick -= 1
             else:
                 best, c, ties = -np.inf, -1, 0
-                for cc in range(n_choices):
-                    if not available[s, cc]:
+                for j in range(n_actions + at[s + 1] - at[s]):
+                    cc = j if j < n_actions else order[at[s] + j - n_actions]
+                    if j < n_actions and not available[s, cc]:
                         continue
                     q = Q[s, cc]
                     if q > best:
@@ -105,7 +147,14 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
                         break
                     a = c
                 else:
-                    a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members, subgoal)
+                    # _option_action, written out: as a call it cost ~20% of the SMDP loop (measured)
+                    a, o = -1, c - n_actions
+                    if options is not None:           # compiled away when there are none
+                        if kind[o] != OPEN_LOOP:
+                            if position == 0 or (x != subgoal[o] and members[o, x]):
+                                a = policy[o, x]
+                        elif position < length[o]:
+                            a = sequence[o, position]
                     if a < 0:
                         break
                 k = x * n_actions + a
@@ -124,7 +173,7 @@ def smdp_q_learning(ptr, succ, cum, reward_next, goal, n_actions, available, kin
                     visits[e, x] += 1
                 if x == goal:
                     break
-            target = total if x == goal else total + discount * _best_value(Q, x, available)
+            target = total if x == goal else total + discount * _best_value(Q, x, available, n_actions, at, order)
             Q[s, c] += alpha * (target - Q[s, c])
             s = x
         steps[e] = t

@@ -5,10 +5,13 @@
 Three measurements, all on noise-free simulated training sessions (so every error is perception's):
 1. speed of tracking + event detection alone, on pre-rendered 640×480 webcam frames, OpenCV on one thread;
 2. accuracy with the renderer's default timing (25 frames per primitive at 15 fps, as ``optseg render``
-   draws), on the first ``--detail-sessions`` sessions, for the ``clean`` and ``webcam`` presets;
+   draws), on the first ``--detail-sessions`` sessions, for the ``clean`` and ``webcam`` presets, and for
+   webcam video perceived with the calibration of a clean picture (what ``perceive`` does without one);
 3. ``through_vision`` (6 frames per primitive) on ``--sessions`` sessions, for both presets;
 4. a stress sweep: the webcam preset with one effect made much worse at a time, ``through_vision`` on the
-   first ``--detail-sessions`` sessions — where the tracker stops coping.
+   first ``--detail-sessions`` sessions — where the tracker stops coping;
+5. smaller frames (480×360, 320×240) with ``through_vision``'s timing on the first session — why it uses
+   640×480.
 """
 from __future__ import annotations
 
@@ -26,10 +29,19 @@ from optseg.fileio import write_text
 from optseg.logs import build_log
 from optseg.perception.accuracy import score
 from optseg.perception.camera import PRESETS
-from optseg.perception.pipeline import (VISION_FRAME, event_rows, factory_calibration, perceive, script_from_log,
-                                        through_vision, truth_rows)
 from optseg.perception.events import EventDetector
+from optseg.perception.pipeline import (
+    VISION_FRAME,
+    VISION_TIMING,
+    event_rows,
+    factory_calibration,
+    perceive,
+    script_from_log,
+    through_vision,
+    truth_rows,
+)
 from optseg.perception.render import SessionRenderer, Timing
+from optseg.perception.scene import Frame
 from optseg.perception.track import Tracker
 from optseg.simulate import NO_NOISE, ParticipantModel, simulate_training
 
@@ -61,9 +73,10 @@ def speed(log, frames_wanted: int = 3000) -> dict:
             "quiet": len(quiet), "quiet_fps": len(quiet) / quiet_s}
 
 
-def detail(log, preset: str, sessions: int) -> dict:
+def detail(log, preset: str, sessions: int, calibrated_with: str | None = None) -> dict:
+    """``calibrated_with``: the preset of the reference picture, when it is not the video's own."""
     camera, truth, seen, frames = PRESETS[preset], [], [], 0
-    calibration = factory_calibration(VISION_FRAME, camera)
+    calibration = factory_calibration(VISION_FRAME, PRESETS[calibrated_with or preset])
     for k, session in enumerate(log.session_ids[:sessions]):
         start, steps = script_from_log(log, session)
         renderer = SessionRenderer(start, steps, VISION_FRAME, Timing(), camera, seed=k)
@@ -87,6 +100,20 @@ def stress(log) -> dict:
             for name, change in STRESS.items()}
 
 
+def smaller_frames(log) -> dict:
+    """F1 and state accuracy of the first session at smaller sizes, ``through_vision`` timing."""
+    session, results = log.session_ids[0], {}
+    start, steps = script_from_log(log, session)
+    for size in ((480, 360), (320, 240)):
+        for name, camera in PRESETS.items():
+            frame = Frame(*size)
+            renderer = SessionRenderer(start, steps, frame, VISION_TIMING, camera, seed=0)
+            events, _ = perceive(renderer.frames(), factory_calibration(frame, camera))
+            r = score(build_log(truth_rows(renderer, session)), build_log(event_rows(events, session, 15.0)))
+            results[(size, name)] = r
+    return results
+
+
 def confusions(result: dict, limit: int = 12) -> list[str]:
     labels, matrix = result["labels"], np.array(result["confusion"])
     pairs = [(matrix[i, j], labels[i], labels[j]) for i in range(len(labels)) for j in range(len(labels))
@@ -104,9 +131,11 @@ def main(argv=None) -> int:
     log = simulate_training(max(args.sessions, args.detail_sessions), seed=0, model=ParticipantModel(noise=NO_NOISE))
     fast = speed(log)
     details = {p: detail(log, p, args.detail_sessions) for p in PRESETS}
+    details["webcam, calibrated on a clean picture"] = detail(log, "webcam", args.detail_sessions, "clean")
     sub = log.select(log.session_ids[:args.sessions])
     vision = {p: through_vision(sub, p, seed=0, progress=True)[1] for p in PRESETS}
     stressed = stress(log.select(log.session_ids[:args.detail_sessions]))
+    small = smaller_frames(log)
     lines = [
         "# Perception accuracy and speed",
         "",
@@ -146,6 +175,10 @@ def main(argv=None) -> int:
     for name, s in stressed.items():
         lines.append(f"| {name} | {s['precision']:.4f} | {s['recall']:.4f} | {s['f1']:.4f} | "
                      f"{s['state_accuracy']:.4f} |")
+    lines += ["", f"## Smaller frames ({log.session_ids[0]}, `through_vision` timing)", "",
+              "| frame | preset | action F1 | state accuracy |", "|---|---|---|---|"]
+    for (size, name), r in small.items():
+        lines.append(f"| {size[0]}×{size[1]} | {name} | {r['f1']:.4f} | {r['state_accuracy']:.4f} |")
     lines.append("")
     tables = (("default timing", details), ("through_vision", {p: s["vs_rendered"] for p, s in vision.items()}))
     for title, results in tables:

@@ -8,9 +8,9 @@ Model arrays (from :attr:`TabularMDP.successors`): for pair ``k = s * A + a`` th
 Speed notes (measured; results stay bit-identical): every random draw is written in the body of the
 learning loop itself — a draw inside a helper function costs a lookup of numba's generator state per call,
 which made the loop ~2x slower than plain C; each state's options are listed once, so a decision scans its
-primitives and the few options it offers, not all of them.  The evaluation picks each state's greedy
-choice once, moves a primitive's mass straight to the next step, reuses its buffers and stops once no mass
-is left.
+primitives and the few options it offers, not all of them.  The evaluation visits only the states that
+hold mass, looks each one's greedy choice up once, moves a primitive's mass straight to the next step and
+reuses its buffers across a run (a 10^5-state evaluation was dominated by allocating and scanning them).
 """
 from __future__ import annotations
 
@@ -108,6 +108,7 @@ def _learn(options, ptr, succ, cum, reward_next, goal, n_actions, available, kin
     steps = np.zeros(episodes, dtype=np.int64)
     visits = np.zeros((episodes if count_visits else 0, n_states), dtype=np.int32)
     n_primitive, at, order = _option_lists(available, n_actions)
+    work = _workspace(n_states if eval_start >= 0 else 0, eval_cap)
     for e in range(episodes):
         s = start_pool[np.random.randint(len(start_pool))]
         t = 0
@@ -178,8 +179,8 @@ def _learn(options, ptr, succ, cum, reward_next, goal, n_actions, available, kin
             s = x
         steps[e] = t
         if eval_start >= 0:
-            returns[e] = greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence,
-                                       length, policy, members, subgoal, eval_start, eval_cap)
+            returns[e] = _greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence,
+                                        length, policy, members, subgoal, eval_start, eval_cap, work)
     return Q, returns, steps, visits
 
 
@@ -188,31 +189,71 @@ def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, k
                   members, subgoal, start, cap):
     """Expected undiscounted total reward of the greedy policy from ``start``, exactly, over at most ``cap``
     primitive steps: probability mass flows forward in time through primitives and options."""
+    return _greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence, length,
+                          policy, members, subgoal, start, cap, _workspace(available.shape[0], cap))
+
+
+@njit(cache=True)
+def _workspace(n_states, cap):
+    """Buffers of the evaluation, made once per learning run: mass per (time, state), which states hold mass
+    at each time, each state's greedy choice (-2: not yet looked up) and an option's running mass."""
+    return (np.zeros((cap + 1, n_states)), np.empty((cap + 1, n_states), dtype=np.int32),
+            np.zeros(cap + 1, dtype=np.int64), np.full(n_states, -2, dtype=np.int64), np.zeros(n_states),
+            np.zeros(n_states))
+
+
+@njit(cache=True)
+def _ascending(mass_row, held_row, n):
+    """Put the ``n`` states listed in ``held_row`` in ascending order: a scan of the mass row where they are
+    many (cheaper than sorting), an insertion sort where they are few."""
+    if 8 * n >= len(mass_row):
+        k = 0
+        for x in range(len(mass_row)):
+            if mass_row[x] != 0.0:
+                held_row[k] = x
+                k += 1
+        return
+    for i in range(1, n):
+        y, h = held_row[i], i - 1
+        while h >= 0 and held_row[h] > y:
+            held_row[h + 1] = held_row[h]
+            h -= 1
+        held_row[h + 1] = y
+
+
+@njit(cache=True)
+def _greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, kind, sequence, length, policy,
+                   members, subgoal, start, cap, work):
+    """:func:`greedy_return` on the buffers ``work`` (left clean for the next call).  Only the states that
+    hold mass are visited, in ascending order at each time — the order a full scan would take, so every sum
+    is the same — and a state's greedy choice is looked up when mass first reaches it."""
+    mass, held, n_held, greedy, d, nd = work
     n_states = available.shape[0]
-    greedy = np.empty(n_states, dtype=np.int64)
-    for s in range(n_states):
-        greedy[s] = greedy_choice(Q, s, available)
-    mass = np.zeros((cap + 1, n_states))
-    mass[0, start] = 1.0
-    d = np.zeros(n_states)
-    nd = np.zeros(n_states)
-    total, last = 0.0, 0     # mass only flows forward: nothing is left to move once t passes ``last``
+    mass[0, start], held[0, 0], n_held[0] = 1.0, start, 1
+    total = 0.0
     for t in range(cap):
-        if t > last:
-            break
-        for s in range(n_states):
+        if n_held[t] == 0:
+            continue
+        _ascending(mass[t], held[t], n_held[t])
+        for i in range(n_held[t]):
+            s = held[t, i]
             m = mass[t, s]
-            if m == 0.0 or s == goal:
+            if s == goal:
                 continue
+            if greedy[s] == -2:
+                greedy[s] = greedy_choice(Q, s, available)
             c = greedy[s]
             if c < n_actions:
                 k = s * n_actions + c
                 for j in range(ptr[k], ptr[k + 1]):
                     p = m * prob[j]
                     total += p * reward_next[succ[j]]
-                    if succ[j] != goal:
-                        mass[t + 1, succ[j]] += p
-                        last = max(last, t + 1)
+                    y = succ[j]
+                    if y != goal and p > 0.0:
+                        if mass[t + 1, y] == 0.0:
+                            held[t + 1, n_held[t + 1]] = y
+                            n_held[t + 1] += 1
+                        mass[t + 1, y] += p
                 continue
             d[:] = 0.0
             d[s] = m
@@ -225,8 +266,10 @@ def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, k
                         continue
                     a = _option_action(c - n_actions, x, position, kind, sequence, length, policy, members, subgoal)
                     if a < 0:
+                        if mass[tt, x] == 0.0:
+                            held[tt, n_held[tt]] = x
+                            n_held[tt] += 1
                         mass[tt, x] += d[x]
-                        last = max(last, tt)
                         continue
                     k = x * n_actions + a
                     for j in range(ptr[k], ptr[k + 1]):
@@ -238,4 +281,9 @@ def greedy_return(Q, available, ptr, succ, prob, reward_next, goal, n_actions, k
                 d, nd = nd, d
                 position += 1
                 tt += 1
+    for t in range(cap + 1):                 # leave the buffers clean
+        for i in range(n_held[t]):
+            mass[t, held[t, i]] = 0.0
+            greedy[held[t, i]] = -2
+        n_held[t] = 0
     return total

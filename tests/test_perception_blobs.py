@@ -78,7 +78,6 @@ def test_saturation_and_value_floors():
     model = ColourModel((100, 120), s_min=100, v_min=80)
     hsv = np.uint8([[[110, 99, 200], [110, 100, 200], [110, 200, 79], [110, 200, 80]]])
     assert model.mask(hsv)[0].tolist() == [0, 255, 0, 255]
-    assert model.mask(hsv, gain=1.25)[0].tolist() == [0, 255, 0, 0]   # brighter light, higher floor
 
 
 def test_circular_hue_statistics_across_the_seam():

@@ -32,20 +32,18 @@ class ColourModel:
         if not (0 <= lo < HUES and 0 <= hi < HUES and 0 <= self.s_min <= self.s_max <= 255 and 0 <= self.v_min <= 255):
             raise ValueError(f"colour model out of range: {self}")
 
-    def mask(self, hsv: np.ndarray, gain: float = 1.0) -> np.ndarray:
-        """Pixels of this colour; ``gain`` scales ``v_min`` with the light of the moment."""
+    def mask(self, hsv: np.ndarray) -> np.ndarray:
         lo, hi = self.hue
-        v_min = min(255, round(self.v_min * gain))
         if lo <= hi:
-            return cv2.inRange(hsv, (lo, self.s_min, v_min), (hi, self.s_max, 255))
-        upper = cv2.inRange(hsv, (lo, self.s_min, v_min), (HUES - 1, self.s_max, 255))
-        lower = cv2.inRange(hsv, (0, self.s_min, v_min), (hi, self.s_max, 255))
+            return cv2.inRange(hsv, (lo, self.s_min, self.v_min), (hi, self.s_max, 255))
+        upper = cv2.inRange(hsv, (lo, self.s_min, self.v_min), (HUES - 1, self.s_max, 255))
+        lower = cv2.inRange(hsv, (0, self.s_min, self.v_min), (hi, self.s_max, 255))
         return cv2.bitwise_or(upper, lower)
 
-    def faces(self, hsv: np.ndarray, gain: float = 1.0) -> np.ndarray:
+    def faces(self, hsv: np.ndarray) -> np.ndarray:
         """:meth:`mask` eroded by one pixel, which cuts the one-pixel bridges compression leaves across
         a thin dark rim (a stacked block's face would otherwise merge with the ring around it)."""
-        return cv2.erode(self.mask(hsv, gain), _CROSS)
+        return cv2.erode(self.mask(hsv), _CROSS)
 
     @staticmethod
     def around(centre: float, half_width: float, s_min: int, v_min: int, s_max: int = 255) -> ColourModel:

@@ -3,8 +3,9 @@ reference layout — all seven objects apart on the table, hook empty, button un
 
 Each colour class (blue, green, pink) is found near its nominal hue; its HSV box is measured from the
 pixels (circular hue mean and spread, a low percentile of saturation, a value floor at a fraction of the
-dimmest object's median), and its blobs are matched to objects by size order.  The picture's median
-brightness is kept too, so the tracker can move the value floors with the light.  The hand's skin and the button's light are
+dimmest object's median), and its blobs are matched to objects by size order.  The picture is first
+white-balanced on the grey table, and the table's brightness kept, so the tracker can bring every frame
+to the same neutral light.  The hand's skin and the button's light are
 not in that picture and keep the nominal boxes.  Saved as a small JSON file.
 """
 from __future__ import annotations
@@ -53,7 +54,7 @@ class Calibration:
     move: float          # an object displaced further than this moved
     still: float         # frames whose objects differ by less than this are the same picture
     bridge: int          # closing width that joins a stack's faces into one footprint
-    table_value: float   # median brightness of the picture (mostly table): the light the value floors were set in
+    table_level: float   # brightness of the grey table in the calibration picture
 
     @property
     def scale(self) -> float:
@@ -81,7 +82,7 @@ class Calibration:
             return Calibration(int(data["width"]), int(data["height"]), colours, objects,
                                tuple(map(float, data["hook"])), tuple(map(float, data["button"])),
                                *(float(data[k]) for k in ("near", "min_area", "hand_area", "move", "still")),
-                               int(data["bridge"]), float(data["table_value"]))
+                               int(data["bridge"]), float(data["table_level"]))
         except InputError:
             raise
         except KeyError as err:
@@ -111,7 +112,8 @@ def calibrate(image: np.ndarray, path="<frame>") -> Calibration:
     """Measure a :class:`Calibration` from a BGR picture of the reference layout."""
     height, width = image.shape[:2]
     frame = Frame(width, height)
-    hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+    level = float(np.mean(table_colour(image)))
+    hsv = cv2.cvtColor(balance(image, level), cv2.COLOR_BGR2HSV)
     saturated = cv2.inRange(hsv, (0, SATURATED[0], SATURATED[1]), (179, 255, 255))
     min_area = frame.length(6) ** 2
     bridge = max(7, round(frame.length(10)) | 1)
@@ -146,13 +148,22 @@ def calibrate(image: np.ndarray, path="<frame>") -> Calibration:
                        button, near=frame.length(40), min_area=round(min_area, 1),
                        hand_area=round(frame.length(25) ** 2, 1), move=frame.length(12), still=frame.length(5),
                        bridge=bridge,
-                       table_value=brightness(hsv))
+                       table_level=level)
 
 
-def brightness(hsv: np.ndarray) -> float:
-    """Median value of a sparse grid of pixels: with a grey table filling most of the view, a gauge of
-    the light that is cheap enough to take every frame."""
-    return float(np.median(hsv[::8, ::8, 2]))
+def table_colour(image: np.ndarray) -> np.ndarray:
+    """Median BGR of a sparse grid of pixels: with a grey table filling most of the view, a gauge of the
+    light's brightness and colour that is cheap enough to take every frame."""
+    return np.median(image[::8, ::8].reshape(-1, 3), axis=0)
+
+
+def balance(image: np.ndarray, level: float) -> np.ndarray:
+    """Scale each channel so the table is neutral grey of brightness ``level``: lighting drift in brightness
+    and colour temperature undone (a warm tint would turn the grey table skin-coloured)."""
+    gains = level / np.maximum(table_colour(image), 1.0)
+    if np.abs(gains - 1).max() < 0.01:
+        return image
+    return cv2.transform(image, np.diag(gains).astype(np.float32))
 
 
 def _reference_area(name: str) -> float:

@@ -15,7 +15,8 @@ from ..fileio import write_csv
 from ..logs import DemoLog, build_log
 from .accuracy import align, score
 from .calibration import Calibration, calibrate
-from .camera import Camera, preset as camera_preset
+from .camera import Camera
+from .camera import preset as camera_preset
 from .events import Event, EventDetector
 from .render import SessionRenderer, Step, Timing, reference_frame
 from .scene import Frame

@@ -3,7 +3,8 @@
 Skin is looked for first, after an opening that removes thin skin-coloured fringes (JPEG smears pink
 edges towards skin); a frame with a hand is an occluded frame and is not analysed further.  In a quiet
 frame each colour class's blobs are matched to that class's objects by area and, to keep identities
-across frames, by distance to where each object was last seen.  Blue blocks stack: there the footprint
+across frames, by distance to where each object was last seen.  Every frame is first white-balanced on
+the grey table, to the calibration picture's brightness.  Blue blocks stack: there the footprint
 (faces joined across their rims) names the bottom block and the face on top names the top block.
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .blobs import Blob, find_blobs, find_footprints
-from .calibration import Calibration, brightness
+from .calibration import Calibration, balance
 
 AREA_TOLERANCE = math.log(1.35)   # a blob is an object only if its area is within this factor
 TRACK_WEIGHT = 0.5                # cost of a blob a whole frame width from where the object was last seen
@@ -51,15 +52,14 @@ class Tracker:
         if image.shape[:2] != (self.cal.height, self.cal.width):
             raise ValueError(f"frame is {image.shape[1]}×{image.shape[0]}, calibration is for "
                              f"{self.cal.width}×{self.cal.height}")
-        hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+        hsv = cv2.cvtColor(balance(image, self.cal.table_level), cv2.COLOR_BGR2HSV)
         if self.hand_area(hsv) >= self.cal.hand_area:
             return Observation(hand=True)
         objects = {}
-        gain = brightness(hsv) / self.cal.table_value
         for colour in ("green", "pink"):
-            blobs = find_blobs(self.cal.colours[colour].faces(hsv, gain), self.cal.min_area)
+            blobs = find_blobs(self.cal.colours[colour].faces(hsv), self.cal.min_area)
             objects.update(self._match(self._by_colour[colour], blobs, "area"))
-        blue, on = self._stacks(self.cal.colours["blue"].faces(hsv, gain))
+        blue, on = self._stacks(self.cal.colours["blue"].faces(hsv))
         objects.update(blue)
         self.last.update({name: (b.x, b.y) for name, b in objects.items()})
         return Observation(False, objects, on, self._lit(hsv))

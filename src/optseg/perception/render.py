@@ -18,27 +18,8 @@ import numpy as np
 from ..domains.tabletop import NON_MOTION, OBJECTS, TABLETOP, state_parts
 from ..simulate import OBJECT_OF_ACTION
 from .camera import Camera, CameraSim
-from .scene import (
-    ARM_WIDTH,
-    BUTTON,
-    EDGE_RGB,
-    EDGE_WIDTH,
-    HOOK,
-    HOOK_DROP,
-    HOOK_RGB,
-    LIT_DIAMETER,
-    LIT_RGB,
-    LOOKS,
-    PALM_AXES,
-    SKIN_RGB,
-    SOCKET_DIAMETER,
-    SOCKET_RGB,
-    SPOTS,
-    STACK_OFFSET,
-    TABLE_RGB,
-    Frame,
-    bgr,
-)
+from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_DROP, HOOK_RGB, LIT_DIAMETER, LIT_RGB, LOOKS,
+                    PALM_AXES, SKIN_RGB, SOCKET_DIAMETER, SOCKET_RGB, SPOTS, STACK_OFFSET, TABLE_RGB, Frame, bgr)
 
 SHIFT = 4                     # fixed-point bits for sub-pixel drawing
 CLEARANCE = 70.0              # reference pixels between parked objects

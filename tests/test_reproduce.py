@@ -63,3 +63,15 @@ def test_reproduce_is_deterministic(run, tmp_path):
     again = json.loads((tmp_path / "results.json").read_text())
     assert again["learning"]["convergence_rate"] == results["learning"]["convergence_rate"]
     assert again["segmentation"] == results["segmentation"]
+
+
+def test_through_vision_runs_the_pipeline_on_what_the_camera_saw(tmp_path):
+    from optseg.experiments.paper import ReproduceConfig, reproduce
+
+    results = reproduce(tmp_path, ReproduceConfig(participants=2, seeds=2, quick=True, through_vision="clean",
+                                                  progress=False))
+    vision = results["perception"]
+    assert vision["preset"] == "clean" and vision["training"]["sessions"] == 2
+    assert vision["perceived"]["primitives"] == results["data"]["training_primitives"]   # learned from what was seen
+    assert vision["training"]["f1"] >= 0.99                                          # the target for clean
+    assert "Through vision" in (tmp_path / "report.html").read_text()

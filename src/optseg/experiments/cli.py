@@ -20,6 +20,9 @@ def register(commands) -> None:
     p.add_argument("--test", help="test-session log with gold 'segment' labels")
     p.add_argument("--data-seed", type=int, default=0, help="seed of the simulated data (default 0)")
     p.add_argument("--workers", type=int, help="processes for the learning grid (default: all cores)")
+    p.add_argument("--through-vision", nargs="?", const="webcam", choices=["clean", "webcam"], metavar="PRESET",
+                   help="render every session, perceive it with the blob tracker and run everything on what "
+                        "was seen (camera preset clean|webcam, default webcam; minutes)")
     p.set_defaults(run=_reproduce)
 
     p = commands.add_parser("options", help="find options in a demonstration log (human-like segmentation)")
@@ -58,7 +61,7 @@ def _reproduce(args) -> int:
     from .paper import ReproduceConfig, reproduce
 
     config = ReproduceConfig(seeds=args.seeds, quick=args.quick, demos=args.demos, test=args.test,
-                             data_seed=args.data_seed, workers=args.workers)
+                             data_seed=args.data_seed, workers=args.workers, through_vision=args.through_vision)
     results = reproduce(args.out, config)
     seg = results["segmentation"]["aggregate"]["boundary_f1"]
     print(json.dumps({"out": args.out, "aggregate_boundary_f1": seg, "runtime_s": results["runtime_s"]}))

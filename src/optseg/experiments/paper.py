@@ -40,6 +40,7 @@ class ReproduceConfig:
     min_support: int = DEFAULT_MIN_SUPPORT
     workers: int | None = None
     progress: bool = True
+    through_vision: str | None = None      # a camera preset: render, perceive, and learn from what was seen
 
     @property
     def pooling_subsets(self) -> int:
@@ -76,6 +77,9 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     train, test = load_data(config)
+    vision = None
+    if config.through_vision:
+        train, test, vision = _through_vision(train, test, config)
     action_ids = train.domain.action_ids
 
     models = fit_models(train)
@@ -111,12 +115,34 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
                                       for k in SUPPORT_SWEEP},
                     "paper_by_label": report.PAPER_OPTION_COUNTS, "mdp_observed_pairs": int(mdp.observed.sum())},
         "learning": learning,
+        **({"perception": vision} if vision else {}),
         "environment": _environment(),
     }
     results["runtime_s"] = round(time.perf_counter() - started, 2)
     report.write_report(out, results)
     write_json(out / "results.json", results)
     return results
+
+
+def _through_vision(train: DemoLog, test: DemoLog, config: ReproduceConfig):
+    """Replace both logs by what the camera saw, and record what perception changed downstream."""
+    from ..perception.pipeline import through_vision
+
+    seen_train, train_summary = through_vision(train, config.through_vision, config.data_seed, config.progress)
+    seen_test, test_summary = through_vision(test, config.through_vision, config.data_seed + 1, config.progress)
+    downstream = {}
+    for name, (tr, te) in {"ground_truth": (train, test), "perceived": (seen_train, seen_test)}.items():
+        models = fit_models(tr)
+        seg = [r for r in segment_test(models, te) if r.model == AGGREGATE]
+        downstream[name] = {"aggregate_boundary_f1": [r.score.f1 for r in seg],
+                            "threshold": seg[0].threshold, "primitives": int(len(tr)),
+                            "options_by_label": count_by_label(extract_options(tr, models[AGGREGATE],
+                                                                               config.min_support))}
+    strip = ("vs_rendered",)
+    return seen_train, seen_test, {"preset": config.through_vision,
+                                   "training": {k: v for k, v in train_summary.items() if k not in strip},
+                                   "test": {k: v for k, v in test_summary.items() if k not in strip},
+                                   **downstream}
 
 
 def _environment() -> dict:

@@ -144,7 +144,26 @@ def _sensitivity_section(out, results) -> str:
             + table(["γ", "α", "Q₀", "method", "optimal at the end", "median episodes to optimal"], rows))
 
 
-SECTIONS = [_data_section, _segmentation_section, _options_section, _learning_section, _sensitivity_section]
+def _vision_section(out, results) -> str:
+    v = results.get("perception")
+    if not v:
+        return ""
+    rows = []
+    for name in ("ground_truth", "perceived"):
+        d = v[name]
+        rows.append([name.replace("_", " "), d["primitives"], d["threshold"],
+                     ", ".join(f"{f:.3f}" for f in d["aggregate_boundary_f1"]),
+                     ", ".join(f"{k} {n}" for k, n in d["options_by_label"].items())])
+    t = v["training"]
+    return ("<h2>Through vision</h2>"
+            f"<p>Every session rendered with the <code>{html.escape(v['preset'])}</code> camera and perceived by "
+            f"the blob tracker ({t['frames']} frames, {t['seconds']:.0f} s). Action precision / recall / F1 "
+            f"against what was drawn: {t['precision']:.4f} / {t['recall']:.4f} / {t['f1']:.4f}; state accuracy "
+            f"{t['state_accuracy']:.4f}. Everything below this section was computed from the perceived logs.</p>"
+            + table(["demonstrations", "primitives", "threshold", "aggregate boundary F1", "options by label"], rows))
+
+
+SECTIONS = [_data_section, _vision_section, _segmentation_section, _options_section, _learning_section, _sensitivity_section]
 
 
 def write_report(out, results) -> None:

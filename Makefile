@@ -26,11 +26,20 @@ demo: install
 test: install browser
 	$(BIN)/python -m pytest
 
-bench: install
+# The peers go into their own environment so the main install stays lean; one that fails to install is
+# recorded (with its error) in benchmarks/RESULTS.md by run.py, not fatal here.  run.py compiles the C loop.
+bench: install .venv-bench/.install-stamp
 	$(BIN)/python benchmarks/run.py
+
+.venv-bench/.install-stamp:
+	test -x .venv-bench/bin/python || $(PY) -m venv .venv-bench
+	.venv-bench/bin/python -m pip install -q --upgrade pip
+	-.venv-bench/bin/python -m pip install -q simpleoptions==0.11.0
+	-.venv-bench/bin/python -m pip install -q mushroom-rl==1.10.2
+	touch $@
 
 docs: install
 	$(BIN)/python docs/make_segmentation_benchmarks.py
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) .venv-bench benchmarks/build results .pytest_cache

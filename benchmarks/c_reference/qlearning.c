@@ -1,0 +1,140 @@
+/* Plain C reference loop for primitive Q-learning: the same algorithm, epsilon-greedy with uniform random
+ * tie-breaking, successor sampling and random stream (MT19937 seeded like numba's np.random.seed; doubles
+ * and bounded integers drawn as NumPy's legacy RandomState draws them) as optseg.rl.kernels, so that the
+ * Q table it writes can be compared with optseg's bit for bit.
+ *
+ * usage: qlearning IN OUT
+ *   IN  (little-endian): int64 S, A, n_succ, goal, episodes, cap, n_start, seed;
+ *       float64 gamma, alpha, epsilon, q_init; int64 ptr[S*A+1]; int32 succ[n_succ]; float64 cum[n_succ];
+ *       float64 reward_next[S]; int64 start_pool[n_start]
+ *   OUT: float64 Q[S*A]; int64 updates; float64 seconds (the learning loop only, CLOCK_MONOTONIC)
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#define MT_N 624
+#define MT_M 397
+
+static uint32_t mt[MT_N];
+static int mti = MT_N + 1;
+
+static void mt_seed(uint32_t s) {
+    mt[0] = s;
+    for (mti = 1; mti < MT_N; mti++)
+        mt[mti] = 1812433253U * (mt[mti - 1] ^ (mt[mti - 1] >> 30)) + (uint32_t)mti;
+}
+
+static uint32_t mt_next(void) {
+    uint32_t y;
+    if (mti >= MT_N) {
+        int k;
+        for (k = 0; k < MT_N - MT_M; k++) {
+            y = (mt[k] & 0x80000000U) | (mt[k + 1] & 0x7fffffffU);
+            mt[k] = mt[k + MT_M] ^ (y >> 1) ^ ((y & 1U) ? 0x9908b0dfU : 0U);
+        }
+        for (; k < MT_N - 1; k++) {
+            y = (mt[k] & 0x80000000U) | (mt[k + 1] & 0x7fffffffU);
+            mt[k] = mt[k + (MT_M - MT_N)] ^ (y >> 1) ^ ((y & 1U) ? 0x9908b0dfU : 0U);
+        }
+        y = (mt[MT_N - 1] & 0x80000000U) | (mt[0] & 0x7fffffffU);
+        mt[MT_N - 1] = mt[MT_M - 1] ^ (y >> 1) ^ ((y & 1U) ? 0x9908b0dfU : 0U);
+        mti = 0;
+    }
+    y = mt[mti++];
+    y ^= (y >> 11);
+    y ^= (y << 7) & 0x9d2c5680U;
+    y ^= (y << 15) & 0xefc60000U;
+    y ^= (y >> 18);
+    return y;
+}
+
+static double uniform(void) {   /* 53-bit double in [0, 1) */
+    uint32_t a = mt_next() >> 5, b = mt_next() >> 6;
+    return (a * 67108864.0 + b) / 9007199254740992.0;
+}
+
+static int64_t below(int64_t n) {   /* uniform in [0, n), masked rejection; n <= 2^32 */
+    if (n == 1) return 0;
+    int bits = 64 - __builtin_clzll((uint64_t)(n - 1));
+    uint32_t mask = 0xffffffffU >> (32 - bits);
+    uint32_t r;
+    do { r = mt_next() & mask; } while ((int64_t)r >= n);
+    return (int64_t)r;
+}
+
+static void *slurp(FILE *f, size_t size, size_t count) {
+    void *p = malloc(size * (count ? count : 1));
+    if (!p || fread(p, size, count, f) != count) { fprintf(stderr, "qlearning: short input\n"); exit(2); }
+    return p;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 3) { fprintf(stderr, "usage: qlearning IN OUT\n"); return 2; }
+    FILE *in = fopen(argv[1], "rb");
+    if (!in) { perror(argv[1]); return 2; }
+    int64_t *h = slurp(in, 8, 8);
+    int64_t S = h[0], A = h[1], n_succ = h[2], goal = h[3], episodes = h[4], cap = h[5], n_start = h[6];
+    uint32_t seed = (uint32_t)h[7];
+    double *f = slurp(in, 8, 4);
+    double gamma = f[0], alpha = f[1], epsilon = f[2], q_init = f[3];
+    int64_t *ptr = slurp(in, 8, (size_t)(S * A + 1));
+    int32_t *succ = slurp(in, 4, (size_t)n_succ);
+    double *cum = slurp(in, 8, (size_t)n_succ);
+    double *reward = slurp(in, 8, (size_t)S);
+    int64_t *start_pool = slurp(in, 8, (size_t)n_start);
+    fclose(in);
+
+    double *Q = malloc(sizeof(double) * (size_t)(S * A));
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    mt_seed(seed);
+    for (int64_t i = 0; i < S * A; i++) Q[i] = q_init;
+    int64_t updates = 0;
+    for (int64_t e = 0; e < episodes; e++) {
+        int64_t s = start_pool[below(n_start)];
+        int64_t t = 0;
+        while (t < cap && s != goal) {
+            double *q = Q + s * A;
+            int64_t a;
+            if (uniform() < epsilon) {
+                a = below(A);
+            } else {
+                double best = -INFINITY;
+                int64_t ties = 0;
+                a = -1;
+                for (int64_t c = 0; c < A; c++) {
+                    if (q[c] > best) { best = q[c]; a = c; ties = 1; }
+                    else if (q[c] == best) { ties++; if (below(ties) == 0) a = c; }
+                }
+            }
+            int64_t k = s * A + a, lo = ptr[k], hi = ptr[k + 1] - 1, x = succ[hi];
+            double u = uniform();
+            for (int64_t j = lo; j < hi; j++)
+                if (u < cum[j]) { x = succ[j]; break; }
+            double target = reward[x];
+            if (x != goal) {
+                double best = -INFINITY, *qx = Q + x * A;
+                for (int64_t c = 0; c < A; c++)
+                    if (qx[c] > best) best = qx[c];
+                target += gamma * best;
+            }
+            q[a] += alpha * (target - q[a]);
+            s = x;
+            t++;
+        }
+        updates += t;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+
+    FILE *out = fopen(argv[2], "wb");
+    if (!out) { perror(argv[2]); return 2; }
+    fwrite(Q, sizeof(double), (size_t)(S * A), out);
+    fwrite(&updates, sizeof(int64_t), 1, out);
+    fwrite(&seconds, sizeof(double), 1, out);
+    fclose(out);
+    return 0;
+}

@@ -1,0 +1,120 @@
+"""Q-learning and SMDP Q-learning throughput: optseg, the plain C reference, and the problem file the peers
+read.  Every rate is primitive environment steps per second (one Q update per step for primitive
+Q-learning; an option's k steps end in one macro-Q update, as in SimpleOptions' agent)."""
+from __future__ import annotations
+
+import statistics
+import subprocess
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from optseg.experiments.segmentation_study import AGGREGATE, fit_models
+from optseg.options import extract_options
+from optseg.options.bottleneck import discover_bottleneck_options
+from optseg.options.human import DEFAULT_MIN_SUPPORT
+from optseg.options.option import SequenceOption
+from optseg.rl import kernels
+from optseg.rl.choices import build_choices
+from optseg.rl.learn import LearningParams, model_arrays, run_learning
+from optseg.rl.mdp import TabularMDP
+from optseg.simulate import simulate_training
+
+HERE = Path(__file__).resolve().parent
+C_SOURCE = HERE / "c_reference" / "qlearning.c"
+GAMMA, SEED = 0.8, 12345
+PARAMS = LearningParams(alpha=0.1, epsilon=0.1, q_init=0.0, episodes=20_000, cap=100)
+
+
+def problem() -> dict:
+    """The reproduction's learned MDP (18 simulated participants, data seed 0), its human-like options
+    (open loop) and bottleneck options found on it (closed loop)."""
+    train = simulate_training(18, 0)
+    mdp = TabularMDP.from_log(train)
+    human = extract_options(train, fit_models(train)[AGGREGATE], DEFAULT_MIN_SUPPORT)
+    bottleneck = discover_bottleneck_options(mdp, GAMMA, SEED).options
+    return {"mdp": mdp, "options": {"primitive": [], "open": human, "closed": bottleneck}}
+
+
+def _kernel_call(mdp, choices, params, seed):
+    ptr, succ, prob, cum = model_arrays(mdp)
+    c = choices
+    pool = np.setdiff1d(np.arange(mdp.n_states), [mdp.goal]).astype(np.int64)
+    args = (ptr, succ, cum, mdp.reward_next, mdp.goal, c.n_actions, c.available, c.kind, c.sequence, c.length,
+            c.policy, c.members, c.subgoal, GAMMA, params.alpha, params.epsilon, params.q_init, params.episodes,
+            params.cap, pool, -1, params.eval_cap, prob, np.int64(seed), False)
+    return lambda: kernels.smdp_q_learning(*args)
+
+
+def optseg_rates(mdp, options, repeats: int) -> dict:
+    """The compiled loop alone (timed around the call) and the public ``run_learning`` (which also builds the
+    model arrays and choice set each call)."""
+    choices = build_choices(options, mdp.n_states, mdp.n_actions)
+    call = _kernel_call(mdp, choices, PARAMS, SEED)
+    _kernel_call(mdp, choices, replace(PARAMS, episodes=2), SEED)()      # compile / load the cache
+    kernel, api, steps = [], [], None
+    for _ in range(repeats):
+        started = time.perf_counter()
+        Q, _, run_steps, _ = call()
+        kernel.append(time.perf_counter() - started)
+        started = time.perf_counter()
+        run = run_learning(mdp, choices, GAMMA, SEED, PARAMS, evaluate_from=-1)
+        api.append(time.perf_counter() - started)
+        steps = int(run_steps.sum())
+        assert np.array_equal(run.Q, Q) and int(run.steps.sum()) == steps
+    return {"steps": steps, "episodes": PARAMS.episodes, "repeats": repeats, "kernel_seconds": kernel,
+            "run_learning_seconds": api, "updates_per_s": steps / statistics.median(kernel),
+            "run_learning_updates_per_s": steps / statistics.median(api), "Q": Q}
+
+
+def build_c_reference(build: Path) -> Path:
+    build.mkdir(parents=True, exist_ok=True)
+    binary = build / "qlearning"
+    subprocess.run(["cc", "-O2", "-ffp-contract=off", "-o", str(binary), str(C_SOURCE), "-lm"], check=True)
+    return binary
+
+
+def c_reference_rates(binary: Path, mdp, repeats: int, build: Path) -> dict:
+    """The C loop on the same model, parameters and seed; its own clock times the loop alone."""
+    ptr, succ, _, cum = model_arrays(mdp)
+    pool = np.setdiff1d(np.arange(mdp.n_states), [mdp.goal]).astype(np.int64)
+    given, result = build / "qlearning.in", build / "qlearning.out"
+    with open(given, "wb") as f:
+        np.array([mdp.n_states, mdp.n_actions, len(succ), mdp.goal, PARAMS.episodes, PARAMS.cap, len(pool), SEED],
+                 dtype="<i8").tofile(f)
+        np.array([GAMMA, PARAMS.alpha, PARAMS.epsilon, PARAMS.q_init], dtype="<f8").tofile(f)
+        ptr.astype("<i8").tofile(f)
+        succ.astype("<i4").tofile(f)
+        cum.astype("<f8").tofile(f)
+        mdp.reward_next.astype("<f8").tofile(f)
+        pool.astype("<i8").tofile(f)
+    seconds = []
+    for _ in range(repeats):
+        subprocess.run([str(binary), str(given), str(result)], check=True)
+        raw = result.read_bytes()
+        n = mdp.n_states * mdp.n_actions
+        Q = np.frombuffer(raw[:8 * n], dtype="<f8").reshape(mdp.n_states, mdp.n_actions)
+        steps = int(np.frombuffer(raw[8 * n:8 * n + 8], dtype="<i8")[0])
+        seconds.append(float(np.frombuffer(raw[8 * n + 8:], dtype="<f8")[0]))
+    return {"steps": steps, "repeats": repeats, "seconds": seconds, "updates_per_s": steps / statistics.median(seconds),
+            "Q": Q}
+
+
+def write_peer_problem(path: Path, prob: dict, steps: dict) -> None:
+    """Everything the peers need, as plain arrays (they run where optseg is not installed)."""
+    mdp, open_loop, closed = prob["mdp"], prob["options"]["open"], prob["options"]["closed"]
+    assert all(isinstance(o, SequenceOption) for o in open_loop)
+    longest = max(len(o.actions) for o in open_loop)
+    seq_actions = np.zeros((len(open_loop), longest), dtype=np.int64)
+    for i, o in enumerate(open_loop):
+        seq_actions[i, :len(o.actions)] = o.actions
+    np.savez(path, P=mdp.P, reward_next=mdp.reward_next, goal=mdp.goal,
+             start_pool=np.setdiff1d(np.arange(mdp.n_states), [mdp.goal]), cap=PARAMS.cap, gamma=GAMMA,
+             alpha=PARAMS.alpha, epsilon=PARAMS.epsilon, q_init=PARAMS.q_init,
+             seq_start=np.array([o.initial_state for o in open_loop]), seq_actions=seq_actions,
+             seq_length=np.array([len(o.actions) for o in open_loop]),
+             pol_members=np.array([o.initiation_set for o in closed]), pol_policy=np.array([o.policy_map for o in closed]),
+             pol_subgoal=np.array([o.subgoal for o in closed]),
+             **{f"steps_{kind}": n for kind, n in steps.items()})

@@ -1,0 +1,152 @@
+"""``RESULTS.md`` from the results of one benchmark run: every number below comes from that run."""
+from __future__ import annotations
+
+
+def _n(x, digits=3) -> str:
+    if x is None:
+        return "n/a"
+    x = float(x)
+    if x != x:
+        return "nan"
+    for unit, size in (("G", 1e9), ("M", 1e6), ("k", 1e3)):
+        if abs(x) >= size:
+            return f"{x / size:.{digits}g} {unit}"
+    return f"{x:.{digits}g}"
+
+
+def _x(x) -> str:
+    return "n/a" if x is None else (f"{x:,.0f}×" if x >= 100 else f"{x:.2f}×")
+
+
+def _table(header, rows) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
+
+
+def markdown(r: dict) -> str:
+    m, v = r["machine"], r["versions"]
+    q, s, c, rep = r["qlearning"], r["smdp"], r["counting"], r["reproduce"]
+    lines = ["# Benchmarks", "",
+             "Written by `benchmarks/run.py` (`make bench`); every number is from the run of " + r["date"] + ",",
+             "all comparisons in that one run on this machine. Rates are medians of repeated runs; the machine's",
+             "two cores are shared with other users, so the load average is recorded before and after.", "",
+             "## Machine and versions", "",
+             f"- {m['cpu']}, {m['cpus']} cores, {m['memory_gb']:.1f} GiB; {m['platform']}",
+             f"- load average (1, 5, 15 min) at start {', '.join(f'{x:.2f}' for x in m['load_average_start'])}; "
+             f"at end {', '.join(f'{x:.2f}' for x in m['load_average_end'])}",
+             f"- Python {m['python']}; {m['cc']} (`cc -O2 -ffp-contract=off`)",
+             "- ours: " + ", ".join(f"{k} {val}" for k, val in v.items() if k != "peers"),
+             "- peers (`.venv-bench`): " + (", ".join(f"{k} {val}" for k, val in v.get("peers", {}).items()) or "none"),
+             f"- whole benchmark: {r['bench_wall_s']:.0f} s", ""]
+
+    lines += ["## Targets", ""]
+    lines += _table(["target", "goal", "measured", "met", "short by"],
+                    [[t["target"], f"{t['goal']}", "n/a" if t["measured"] is None else f"{t['measured']:.3g}",
+                      {True: "yes", False: "**no**", None: "n/a"}[t["met"]],
+                      "" if t["factor_short"] is None else f"{t['factor_short']:.2f}×"] for t in r["targets"]])
+
+    st = q["setup"]
+    lines += ["", "## Primitive Q-learning", "",
+              f"The reproduction's learned MDP ({st['states']} states, {st['actions']} actions), γ {st['gamma']}, "
+              f"α {st['alpha']}, ε {st['epsilon']}, Q₀ {st['q_init']}, {st['episodes']:,} episodes of at most "
+              f"{st['cap']} steps, starts {st['starts']}; {q['steps']:,} updates. Every implementation runs the same "
+              "number of steps (the peers are driven for exactly optseg's step count).", ""]
+    rates = q["updates_per_s"]
+    lines += _table(["implementation", "updates/s", "optseg is"], [
+        ["optseg (compiled loop, `kernels.smdp_q_learning`)", _n(rates["optseg"]), ""],
+        ["optseg (`run_learning`, builds model arrays each call)", _n(rates["optseg_run_learning"]),
+         _x(_ratio(rates["optseg_run_learning"], rates["optseg"])) + " of the loop"],
+        ["C reference (`cc -O2`, same algorithm and random stream)", _n(rates["c_reference"]),
+         _x(q["ratios"]["optseg_vs_c_reference"])],
+        ["SimpleOptions `OptionAgent` (primitive options)", _n(rates["simpleoptions"]),
+         _x(q["ratios"]["optseg_vs_simpleoptions"])],
+        ["MushroomRL `QLearning` on `FiniteMDP`", _n(rates["mushroomrl"]), _x(q["ratios"]["optseg_vs_mushroomrl"])]])
+    lines += ["", f"The C reference's Q table is {'identical, bit for bit,' if q['c_reference_identical_q'] else '**not** identical'} "
+              "to optseg's (same seed: MT19937 as numba seeds it, draws as NumPy's legacy `RandomState`)."]
+    if q.get("peer_error"):
+        lines += ["", f"Peer error: `{q['peer_error']}`"]
+
+    lines += ["", "## SMDP Q-learning with options (macro-Q)", "",
+              f"Same MDP and parameters; {s['setup']['options']}. Rates are primitive steps per second (an option's "
+              "k steps end in one macro-Q update).", ""]
+    lines += _table(["options", "optseg steps/s", "SimpleOptions steps/s", "optseg is"], [
+        [f"open loop ({s['setup']['open_loop_options']} human-like)", _n(s["updates_per_s"]["optseg"]),
+         _n(s["updates_per_s"]["simpleoptions"]), _x(s["ratios"]["open_loop_optseg_vs_simpleoptions"])],
+        [f"closed loop ({s['setup']['closed_loop_options']} bottleneck)", _n(s["closed_loop_updates_per_s"]["optseg"]),
+         _n(s["closed_loop_updates_per_s"]["simpleoptions"]), _x(s["ratios"]["closed_loop_optseg_vs_simpleoptions"])]])
+
+    lines += ["", "## Transition counting and paper-rule segmentation", "",
+              "Streams: the simulated demonstrations repeated (int8 codes, pairs counted within sessions). "
+              "*count+segment* adds the paper's threshold and a boundary flag for every pair. The memory copy is "
+              "`np.copyto` of the same int8 array into a warm buffer. Python: dicts over lists of ints (lists built "
+              "before timing).", ""]
+    rows = []
+    for row in c["sizes"]:
+        get = lambda key: row.get(key, {}).get("symbols_per_s")  # noqa: E731
+        rows.append([f"{row['symbols']:.0e}", _n(get("optseg_count")), _n(get("optseg_count_segment")),
+                     _n(get("numpy_bincount_count")), _n(get("python_dict_count")), _n(get("python_dict_count_segment")),
+                     _n(get("memcpy")), f"{get('optseg_count') / get('memcpy'):.2f}"])
+    lines += _table(["symbols", "optseg count", "optseg count+segment", "NumPy bincount (before)", "Python dict count",
+                     "Python dict count+segment", "memory copy", "count ÷ copy"], rows)
+    lines += ["", "(symbols per second)"]
+    for skip in c.get("skipped", []):
+        lines += ["", f"Skipped {skip['symbols']:.0e} symbols: {skip['reason']}."]
+
+    lines += ["", "## `optseg reproduce`", "",
+              f"{rep['seeds']} seeds × 3 γ × 3 methods × 500 episodes, bottleneck discovery included, {rep['workers']} worker processes: "
+              f"**{rep['wall_s']:.1f} s** wall, peak memory {rep['peak_rss_mb']:.0f} MB (summed RSS of the process tree).", ""]
+    lines += _table(["seeds", "wall s", "peak RSS MB"],
+                    [[str(x["seeds"]), f"{x['wall_s']:.1f}", f"{x['peak_rss_mb']:.0f}"] for x in rep["by_seeds"]])
+    prof = rep["profile"]
+    lines += ["", f"Where the time goes ({prof['seeds']} seeds, main process under cProfile, "
+                  f"{prof['profiled_total_s']:.1f} s profiled; the learning grid's time is the wait for its workers):", ""]
+    lines += _table(["phase", "s", "share"], [[p["what"], f"{p['seconds']:.1f}", f"{100 * p['share']:.0f}%"]
+                                              for p in prof["phases"].values()])
+    lines += ["", "Growth with the number of states: one learning run of the reproduction's MDP method (500 episodes, "
+              "cap 100, exact greedy evaluation after every episode) on generated tabletops — copies of the 36-state "
+              "tabletop (17 primitives each), the largest with a two-valued switch — through the kernels' sparse "
+              "model arrays (a dense P of 10^5 states would not fit).", ""]
+    lines += _table(["states", "actions", "with evaluation s", "without s", "updates/s (without)", "Q table MB",
+                     "process peak RSS MB"],
+                    [[f"{x['states']:,}", str(x["actions"]), f"{x['with_evaluation']['seconds']:.3f}",
+                      f"{x['without_evaluation']['seconds']:.3f}", _n(x["without_evaluation"]["updates_per_s"]),
+                      f"{x['q_table_mb']:.1f}", f"{x['with_evaluation']['process_peak_rss_mb']:.0f}"]
+                     for x in rep["by_states"]])
+    lines += ["", "## What limits the numbers", ""] + limits(r) + [""]
+    return "\n".join(lines)
+
+
+def _ratio(a, b):
+    return None if a is None or b is None else a / b
+
+
+def limits(r: dict) -> list[str]:
+    """The measured reasons, one paragraph per target that was missed (and the context for those met)."""
+    out = []
+    by_name = {t["target"]: t for t in r["targets"]}
+    t = by_name["transition counting vs memory copy (×)"]
+    if t["met"] is False:
+        out += [f"- **Counting reaches {t['measured']:.2f}× a memory copy, {t['factor_short']:.1f}× short of 0.3×.** "
+                "A copy moves 16–32 bytes per instruction; counting is a histogram — every symbol is a load, an add "
+                "and a store to a counter that depends on the symbol, about one increment per cycle at best. Four "
+                "interleaved sub-histograms already remove the store-to-load stalls of repeated pairs; counting "
+                "triples (one increment per two symbols) and quadruples were tried and measured no faster. "
+                "What is left is the increment rate of one core; a parallel pass over chunks would scale with cores, "
+                "but this machine has two, shared."]
+    for name in ("SMDP Q-learning vs SimpleOptions (×)", "primitive Q-learning vs SimpleOptions (×)",
+                 "primitive Q-learning vs C reference (×)"):
+        t = by_name[name]
+        if t["met"] is False:
+            out += [f"- **{name}: {t['measured']:.3g}, {t['factor_short']:.2f}× short.** Per step the compiled loop "
+                    "draws 2–4 random numbers from numba's MT19937, scans the state's primitives and the options it "
+                    "offers twice (ε-greedy with random tie-breaking, then the bootstrap maximum) and samples a "
+                    "successor; the C loop does the same work. The rate moves by ±20% with the shared machine's load."]
+    t = next(t for name, t in by_name.items() if name.startswith("optseg reproduce"))
+    phases = r["reproduce"]["profile"]["phases"]
+    share = phases["summarize"]["share"]
+    out += [f"- `optseg reproduce` took {t['measured']:.1f} s ({'within' if t['met'] else 'over'} the 60 s goal). "
+            f"The largest single phase is the bootstrap of the seed statistics ({100 * share:.0f}% of the profiled "
+            "main process): `evaluate.summarize` calls `scipy.stats.bootstrap` with a scalar statistic, so "
+            "the interquartile mean runs once per resample in Python (2,000 × 27 groups). Passing a vectorised "
+            "statistic (`vectorized=True`, `axis=-1`) would remove most of it; that module is not the benchmark's "
+            "to change."]
+    return out

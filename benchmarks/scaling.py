@@ -1,0 +1,164 @@
+"""How the work grows: ``optseg reproduce`` with more seeds (wall time, peak memory of the whole process
+tree, where the time goes), and one learning run on generated tabletops with more object groups."""
+from __future__ import annotations
+
+import cProfile  # noqa: F401  (the profile below runs it as ``python -m cProfile``)
+import os
+import pstats
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from optseg.domains import TABLETOP
+from optseg.rl import kernels
+from optseg.rl.choices import build_choices
+from optseg.rl.learn import LearningParams
+
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+def _tree_rss(root: int) -> int:
+    """Resident bytes of ``root`` and all its descendants, from /proc."""
+    parent, rss = {}, {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            parent[int(entry)] = int(fields[1])
+            rss[int(entry)] = int(fields[21]) * PAGE
+        except (OSError, IndexError, ValueError):
+            continue
+    members, frontier = {root}, [root]
+    while frontier:
+        p = frontier.pop()
+        for child, par in parent.items():
+            if par == p and child not in members:
+                members.add(child)
+                frontier.append(child)
+    return sum(rss.get(p, 0) for p in members)
+
+
+def timed_process(command: list[str], log: Path) -> dict:
+    """Wall time and the peak summed RSS of the process tree (sampled every 50 ms)."""
+    with open(log, "w") as out:
+        started = time.perf_counter()
+        proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT)
+        peak = 0
+        while proc.poll() is None:
+            peak = max(peak, _tree_rss(proc.pid))
+            time.sleep(0.05)
+        wall = time.perf_counter() - started
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed ({proc.returncode}); see {log}")
+    return {"wall_s": wall, "peak_rss_mb": peak / 2**20}
+
+
+def reproduce(seeds: int, build: Path) -> dict:
+    optseg = str(Path(sys.executable).with_name("optseg"))
+    out = build / f"reproduce_{seeds}"
+    result = timed_process([optseg, "reproduce", "--out", str(out), "--seeds", str(seeds)], build / f"reproduce_{seeds}.log")
+    return {"seeds": seeds, **result}
+
+
+PHASES = {   # function name in the profile → what it is
+    "run_grid": "learning grid (processes; bottleneck discovery included)",
+    "summarize_grid": "statistics: convergence fits and bootstrap intervals",
+    "summarize": "  of which: bootstrap intervals (scipy.stats.bootstrap)",
+    "fit_convergence": "  of which: convergence fits",
+    "pooling_curve": "pooling curve (Fig. 2 side study)",
+    "fit_models": "transition models",
+    "write_report": "report.html",
+    "savefig": "figures (matplotlib savefig)",
+}
+
+
+def profile_reproduce(seeds: int, build: Path) -> dict:
+    """Where ``reproduce``'s time goes in its main process, under cProfile (which inflates Python-heavy
+    parts; shares are what to read)."""
+    optseg = str(Path(sys.executable).with_name("optseg"))
+    prof = build / "reproduce.prof"
+    subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), optseg, "reproduce", "--out",
+                    str(build / "reproduce_profiled"), "--seeds", str(seeds)], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    stats = pstats.Stats(str(prof)).stats
+    total = max(ct for (_, _, _), (_, _, _, ct, _) in stats.items())
+    phases = {}
+    for (file, line, name), (_, _, _, cumulative, _) in stats.items():
+        if name in PHASES and ("optseg" in file or name == "savefig"):
+            phases[name] = phases.get(name, 0.0) + cumulative
+    return {"seeds": seeds, "profiled_total_s": total,
+            "phases": {name: {"what": PHASES[name], "seconds": phases.get(name, 0.0),
+                              "share": phases.get(name, 0.0) / total} for name in PHASES}}
+
+
+def generated_tabletop(groups: int, switch: bool):
+    """``groups`` independent copies of the tabletop (its 36 states and 17 primitives each), plus optionally a
+    two-valued switch with one toggle action: 36^groups (·2) states.  Deterministic; an inapplicable action
+    leaves the state unchanged, as in ``TabularMDP.from_domain``.  Start and goal: every copy at the
+    tabletop's start / goal (switch off / on).  Returns the kernels' sparse model arrays directly — a dense
+    P of 10^5 states would not fit in memory."""
+    table = TABLETOP.next_state[:, :TABLETOP.n_primitives].astype(np.int64)
+    table = np.where(table >= 0, table, np.arange(36)[:, None])
+    sizes = [36] * groups + ([2] if switch else [])
+    S = int(np.prod(sizes))
+    strides = np.cumprod([1] + sizes[:-1])
+    states = np.arange(S)
+    digits = [(states // strides[i]) % sizes[i] for i in range(len(sizes))]
+    moves = []
+    for g in range(groups):
+        for a in range(table.shape[1]):
+            moves.append(states + (table[digits[g], a] - digits[g]) * strides[g])
+    if switch:
+        moves.append(states + (1 - 2 * digits[-1]) * strides[-1])
+    succ = np.stack(moves, axis=1).ravel().astype(np.int32)          # pair k = s * A + a
+    A = len(moves)
+    start = int(sum(TABLETOP.start * strides[g] for g in range(groups)))
+    goal = int(sum(TABLETOP.goal * strides[g] for g in range(groups)) + (strides[-1] if switch else 0))
+    return {"states": S, "actions": A, "ptr": np.arange(S * A + 1, dtype=np.int64), "succ": succ,
+            "prob": np.ones(S * A), "start": start, "goal": goal}
+
+
+def _peak_rss_mb() -> float:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def learning_run_on(world: dict, params: LearningParams, evaluate: bool) -> dict:
+    S, A = world["states"], world["actions"]
+    c = build_choices([], S, A)
+    reward = np.full(S, -1.0)
+    reward[world["goal"]] = 20.0
+    pool = np.setdiff1d(np.arange(S), [world["goal"]]).astype(np.int64)
+    started = time.perf_counter()
+    Q, returns, steps, _ = kernels.smdp_q_learning(
+        world["ptr"], world["succ"], world["prob"], reward, world["goal"], A, c.available, c.kind, c.sequence,
+        c.length, c.policy, c.members, c.subgoal, 0.8, params.alpha, params.epsilon, params.q_init, params.episodes,
+        params.cap, pool, world["start"] if evaluate else -1, params.eval_cap, world["prob"], np.int64(1), False)
+    seconds = time.perf_counter() - started
+    return {"seconds": seconds, "steps": int(steps.sum()), "updates_per_s": steps.sum() / seconds,
+            "process_peak_rss_mb": _peak_rss_mb()}
+
+
+def states_scaling(sizes=((1, False), (2, False), (3, False), (3, True))) -> list[dict]:
+    """One MDP learning run (the reproduction's parameters: 500 episodes, cap 100, the exact greedy
+    evaluation after every episode) and the same run without evaluation, per world size."""
+    params = LearningParams()
+    warm = generated_tabletop(1, False)
+    learning_run_on(warm, LearningParams(episodes=2), True)
+    rows = []
+    for groups, switch in sizes:
+        world = generated_tabletop(groups, switch)
+        rows.append({"groups": groups, "switch": switch, "states": world["states"], "actions": world["actions"],
+                     "with_evaluation": learning_run_on(world, params, True),
+                     "without_evaluation": learning_run_on(world, params, False),
+                     "q_table_mb": world["states"] * world["actions"] * 8 / 2**20,
+                     "evaluation_buffer_mb": (params.eval_cap + 1) * world["states"] * 8 / 2**20})
+    return rows

@@ -10,7 +10,6 @@ import json
 import random
 import sys
 import time
-from copy import copy
 from importlib.metadata import version
 
 import numpy as np

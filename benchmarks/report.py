@@ -88,6 +88,11 @@ def markdown(r: dict) -> str:
     lines += _table(["symbols", "optseg count", "optseg count+segment", "NumPy bincount (before)", "Python dict count",
                      "Python dict count+segment", "memory copy", "count ÷ copy"], rows)
     lines += ["", "(symbols per second)"]
+    if c.get("ratios"):
+        ratios, sps = c["ratios"], c["symbols_per_s"]
+        lines += ["", f"At {c['at_symbols']:.0e} symbols optseg counts {_x(ratios['optseg_vs_python_dict'])} as fast as "
+                      f"the Python dict and {_x(_ratio(sps['optseg'], sps['numpy_bincount']))} as fast as the previous "
+                      f"NumPy formulation, at {ratios['optseg_vs_memcpy']:.2f}× the speed of one memory copy."]
     for skip in c.get("skipped", []):
         lines += ["", f"Skipped {skip['symbols']:.0e} symbols: {skip['reason']}."]
 
@@ -106,7 +111,7 @@ def markdown(r: dict) -> str:
               "tabletop (17 primitives each), the largest with a two-valued switch — through the kernels' sparse "
               "model arrays (a dense P of 10^5 states would not fit).", ""]
     lines += _table(["states", "actions", "with evaluation s", "without s", "updates/s (without)", "Q table MB",
-                     "process peak RSS MB"],
+                     "peak RSS MB (process, during the run)"],
                     [[f"{x['states']:,}", str(x["actions"]), f"{x['with_evaluation']['seconds']:.3f}",
                       f"{x['without_evaluation']['seconds']:.3f}", _n(x["without_evaluation"]["updates_per_s"]),
                       f"{x['q_table_mb']:.1f}", f"{x['with_evaluation']['process_peak_rss_mb']:.0f}"]

@@ -2,7 +2,6 @@
 tree, where the time goes), and one learning run on generated tabletops with more object groups."""
 from __future__ import annotations
 
-import cProfile  # noqa: F401  (the profile below runs it as ``python -m cProfile``)
 import os
 import pstats
 import subprocess
@@ -123,6 +122,12 @@ def generated_tabletop(groups: int, switch: bool):
             "prob": np.ones(S * A), "start": start, "goal": goal}
 
 
+def _reset_peak_rss() -> None:
+    """Linux: writing 5 to clear_refs resets this process's peak RSS (VmHWM) to its current RSS."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+
+
 def _peak_rss_mb() -> float:
     with open("/proc/self/status") as f:
         for line in f:
@@ -137,6 +142,7 @@ def learning_run_on(world: dict, params: LearningParams, evaluate: bool) -> dict
     reward = np.full(S, -1.0)
     reward[world["goal"]] = 20.0
     pool = np.setdiff1d(np.arange(S), [world["goal"]]).astype(np.int64)
+    _reset_peak_rss()
     started = time.perf_counter()
     Q, returns, steps, _ = kernels.smdp_q_learning(
         world["ptr"], world["succ"], world["prob"], reward, world["goal"], A, c.available, c.kind, c.sequence,

@@ -105,8 +105,8 @@ def smaller_frames(log) -> dict:
     session, results = log.session_ids[0], {}
     start, steps = script_from_log(log, session)
     for size in ((480, 360), (320, 240)):
-        for name, camera in PRESETS.items():
-            frame = Frame(*size)
+        for name in ("clean", "webcam"):
+            camera, frame = PRESETS[name], Frame(*size)
             renderer = SessionRenderer(start, steps, frame, VISION_TIMING, camera, seed=0)
             events, _ = perceive(renderer.frames(), factory_calibration(frame, camera))
             r = score(build_log(truth_rows(renderer, session)), build_log(event_rows(events, session, 15.0)))
@@ -145,6 +145,7 @@ def main(argv=None) -> int:
         "so every error below is the vision system's.  Alignment: edit distance between the true and the "
         "perceived action sequences (see `docs/perception.md`).",
         "",
+        "Camera presets:", "", *(f"- `{name}`: `{camera}`" for name, camera in PRESETS.items()), "",
         "## Speed (640×480, one core)",
         "",
         f"Tracking + event detection alone, on {fast['frames']} pre-rendered `webcam` frames, OpenCV limited "
@@ -170,7 +171,7 @@ def main(argv=None) -> int:
                      f"{s['state_accuracy']:.4f} | {s['frames']} | {s['seconds']:.1f} | {s['frames_per_second']:.0f} |")
     lines += ["", "Seconds are wall clock for rendering and perceiving together, single process.", "",
               f"## Stress: the webcam preset with one effect made worse (`through_vision`, {args.detail_sessions} "
-              "sessions)", "", f"Webcam preset: `{PRESETS['webcam']}`.", "",
+              "sessions)", "", "The change replaces one field of the webcam preset.", "",
               "| change | action precision | recall | F1 | state accuracy |", "|---|---|---|---|---|"]
     for name, s in stressed.items():
         lines.append(f"| {name} | {s['precision']:.4f} | {s['recall']:.4f} | {s['f1']:.4f} | "

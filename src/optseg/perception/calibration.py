@@ -11,6 +11,7 @@ not in that picture and keep the nominal boxes.  Saved as a small JSON file.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 
 import cv2
@@ -19,7 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import write_json
 from .blobs import ColourModel, circular_stats, find_blobs, find_footprints, hue_distance, hue_of
-from .scene import BLUE_RGB, GREEN_RGB, HOOK_DROP, LOOKS, PINK_RGB, Frame
+from .scene import BLUE_RGB, GREEN_RGB, HOOK_DROP, KNOB_DIAMETER, LOOKS, PINK_RGB, Frame
 
 VERSION = 1
 CLASS_HUES = {"blue": hue_of(BLUE_RGB), "green": hue_of(GREEN_RGB), "pink": hue_of(PINK_RGB)}
@@ -177,11 +178,14 @@ def _pixels(hsv, mask, blob) -> np.ndarray:
 
 
 def _find_hook(hsv, frame: Frame, path) -> tuple[float, float]:
-    """The hook's knob: the one dark, grey blob that survives an opening wider than the objects' rims."""
+    """The hook's knob: the dark, grey blob that survives an opening wider than the objects' rims and has
+    the knob's size (blur can leave a thick rim corner standing too)."""
     dark = cv2.inRange(hsv, (0, 0, 0), (179, 70, 110))
     k = max(3, round(frame.length(9)) | 1)
     dark = cv2.morphologyEx(dark, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
-    knobs = find_blobs(dark, 0.25 * k * k)
-    if len(knobs) != 1:
-        raise InputError(f"expected the hook's knob as one dark blob, found {len(knobs)}", path)
-    return round(knobs[0].x, 2), round(knobs[0].y + frame.length(HOOK_DROP), 2)
+    expected = math.pi / 4 * frame.length(KNOB_DIAMETER) ** 2
+    knobs = [b for b in find_blobs(dark, 0.25 * k * k) if abs(math.log(b.area / expected)) < math.log(3)]
+    if not knobs:
+        raise InputError("found no dark blob the size of the hook's knob", path)
+    knob = min(knobs, key=lambda b: abs(math.log(b.area / expected)))
+    return round(knob.x, 2), round(knob.y + frame.length(HOOK_DROP), 2)

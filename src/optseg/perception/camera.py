@@ -2,7 +2,8 @@
 
 Each effect is a parameter, so a test can switch one on at a time; the two presets are the ones the
 accuracy figures are measured with.  Noise comes from a small bank of frames drawn once per seed, which
-keeps a frame's cost at two saturating additions instead of a fresh Gaussian draw.
+keeps a frame's cost at two saturating additions instead of a fresh Gaussian draw.  Presets: ``clean``
+(none of it), ``webcam`` (a decent webcam), ``cheap`` (a poor one).
 """
 from __future__ import annotations
 
@@ -36,6 +37,8 @@ class Camera:
 PRESETS = {
     "clean": Camera(),
     "webcam": Camera(noise=5.0, drift=0.15, drift_period=23.0, blur=1.0, shake=1.5, jpeg=60),
+    # a poor camera, to study what perception errors do downstream (its accuracy is on the docs page)
+    "cheap": Camera(noise=8.0, drift=0.25, drift_period=23.0, blur=1.5, shake=3.0, jpeg=30),
 }
 
 

@@ -16,7 +16,7 @@ def register(commands) -> None:
     p.add_argument("--session", required=True, help="session id to draw")
     p.add_argument("--out", required=True, help="video: NAME.avi (MJPG) or a folder for PNG frames; "
                    "NAME.truth.csv and NAME.reference.png are written beside it")
-    p.add_argument("--preset", default="clean", help="camera: clean or webcam (default clean)")
+    p.add_argument("--preset", default="clean", help="camera: clean, webcam or cheap (default clean)")
     p.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
     p.add_argument("--size", default="640x480", help="frame size WxH (default 640x480)")
     p.add_argument("--seed", type=int, default=0, help="layout and camera seed (same seed, same pixels)")

@@ -18,8 +18,9 @@ import numpy as np
 from ..domains.tabletop import NON_MOTION, OBJECTS, TABLETOP, state_parts
 from ..simulate import OBJECT_OF_ACTION
 from .camera import Camera, CameraSim
-from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_DROP, HOOK_RGB, LIT_DIAMETER, LIT_RGB, LOOKS,
-                    PALM_AXES, SKIN_RGB, SOCKET_DIAMETER, SOCKET_RGB, SPOTS, STACK_OFFSET, TABLE_RGB, Frame, bgr)
+from .scene import (ARM_WIDTH, BUTTON, EDGE_RGB, EDGE_WIDTH, HOOK, HOOK_DROP, HOOK_RGB, KNOB_DIAMETER, LIT_DIAMETER,
+                    LIT_RGB, LOOKS, PALM_AXES, SKIN_RGB, SOCKET_DIAMETER, SOCKET_RGB, SPOTS, STACK_OFFSET, TABLE_RGB,
+                    Frame, bgr)
 
 SHIFT = 4                     # fixed-point bits for sub-pixel drawing
 CLEARANCE = 70.0              # reference pixels between parked objects
@@ -169,7 +170,7 @@ class Painter:
         top = (hook[0], hook[1] - frame.length(HOOK_DROP))
         cv2.line(self.background, _fix(top), _fix(hook), bgr(HOOK_RGB), max(1, round(frame.length(5))),
                  cv2.LINE_AA, SHIFT)
-        self._disc(self.background, top, frame.length(16), HOOK_RGB)
+        self._disc(self.background, top, frame.length(KNOB_DIAMETER), HOOK_RGB)
 
     def scene(self, layout: Layout, skip: str | None = None) -> np.ndarray:
         """The quiet table; ``skip`` leaves out the object in the hand."""

@@ -50,6 +50,7 @@ STACK_OFFSET = (-1.5, -2.0)  # a block on another is drawn nearer the camera: sh
 LIT_DIAMETER = 10.0
 HOOK = (565.0, 120.0)     # where a hung shape hangs
 HOOK_DROP = 30.0          # from the hook's knob down to that point
+KNOB_DIAMETER = 16.0
 BUTTON = (565.0, 370.0)   # centre of the button, fixed to the table
 SOCKET_DIAMETER = 36.0
 SPOTS = tuple((float(x), float(y)) for y in (70, 170, 270, 370) for x in (70, 170, 270, 370, 470))

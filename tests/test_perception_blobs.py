@@ -7,6 +7,7 @@ import pytest
 
 from optseg.perception.blobs import ColourModel, circular_stats, find_blobs, find_footprints, hue_distance
 from optseg.perception.calibration import calibrate
+from optseg.perception.camera import PRESETS
 from optseg.perception.render import reference_frame
 from optseg.perception.scene import Frame
 
@@ -94,3 +95,13 @@ def test_calibrated_pink_model_wraps_and_finds_both_pink_objects():
     assert cal.objects["PinkSquare"].area > 4 * cal.objects["PinkButton"].area
     assert cal.button == pytest.approx((565.0, 370.0), abs=1.0)
     assert cal.hook == pytest.approx((565.0, 120.0), abs=1.5)
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_calibration_finds_every_object_and_fixture_through_each_camera(name):
+    clean = calibrate(reference_frame(Frame(640, 480)))
+    cal = calibrate(reference_frame(Frame(640, 480), PRESETS[name], seed=5))
+    slack = PRESETS[name].shake + 1.0        # the camera itself may shift the picture by up to `shake`
+    assert cal.hook == pytest.approx(clean.hook, abs=slack) and cal.button == pytest.approx(clean.button, abs=slack)
+    for obj, model in cal.objects.items():
+        assert model.area == pytest.approx(clean.objects[obj].area, rel=0.25), obj

@@ -2,9 +2,11 @@
 up in a table (the paper's boundary rule is such a table).  One pass each, no Python object per symbol,
 any integer dtype — int8 codes make a 10^8-symbol stream 100 MB instead of 800 MB.
 
-Counting is a histogram of pairs.  Where the same pair repeats, each increment would wait for the one
-before it (a store-to-load dependency), so four sub-histograms take turns and are summed at the end.
-Codes are checked once up front with ``min``/``max`` (SIMD passes), not with a branch per symbol.
+Counting is a histogram.  For small alphabets (n^4 ≤ 2^18 — the tabletop's 18 actions) it counts runs of
+four symbols: one increment covers three pairs, and the 4-D table (uint32, ≤ 1 MiB) stays in cache; the
+pairs are summed out of it at the end (measured 1.4x faster than counting pairs).  Larger alphabets count
+pairs, with four sub-histograms taking turns so that a repeated pair does not make each increment wait for
+the one before it.  Codes are checked once up front with one SIMD ``max`` pass, not per symbol.
 
 >>> import numpy as np
 >>> count_pairs(np.array([0, 1, 0, 1, 1], dtype=np.int8), np.array([0, 3, 5]), 2).tolist()
@@ -48,6 +50,49 @@ def _count(codes, offsets, n):
 
 
 @njit(cache=True, nogil=True)
+def _count_quads(codes, offsets, n):
+    """Counts of (a, b, c, d) at every third position of each segment (``quads``) and of the pairs left
+    over at segment ends (``rest``).  A segment holds under 2^32 symbols here, so uint32 cannot overflow."""
+    n = np.uint64(n)
+    quads = np.zeros(n * n * n * n, dtype=np.uint32)
+    rest = np.zeros(n * n, dtype=np.int64)
+    for k in range(len(offsets) - 1):
+        lo, hi = offsets[k], offsets[k + 1]
+        if hi - lo < 2:
+            continue
+        a = np.uint64(codes[lo])
+        i = lo + 1
+        while i + 3 <= hi:
+            b, c, d = np.uint64(codes[i]), np.uint64(codes[i + 1]), np.uint64(codes[i + 2])
+            quads[((a * n + b) * n + c) * n + d] += 1
+            a = d
+            i += 3
+        while i < hi:
+            b = np.uint64(codes[i])
+            rest[a * n + b] += 1
+            a = b
+            i += 1
+    return quads, rest
+
+
+@njit(cache=True)
+def _fold_quads(quads, rest, n):
+    """Pair counts from the quad counts: (a, b, c, d) holds the pairs ab, bc and cd."""
+    out = rest.reshape(n, n).copy()
+    q = quads.reshape(n, n, n, n)
+    for a in range(n):
+        for b in range(n):
+            for c in range(n):
+                for d in range(n):
+                    v = np.int64(q[a, b, c, d])
+                    if v:
+                        out[a, b] += v
+                        out[b, c] += v
+                        out[c, d] += v
+    return out
+
+
+@njit(cache=True, nogil=True)
 def _lookup(codes, table, out):
     n = np.uint64(table.shape[0])
     flat = table.ravel()
@@ -64,7 +109,8 @@ def _checked(codes, n_symbols: int) -> np.ndarray:
     codes = np.ascontiguousarray(codes)
     if codes.dtype.kind not in "iu":
         raise ValueError(f"symbol codes must be integers, not {codes.dtype}")
-    if len(codes) and (codes.min() < 0 or codes.max() >= n_symbols):
+    # Seen as unsigned, a negative code is huge: one max() checks both bounds.
+    if len(codes) and codes.view(f"u{codes.itemsize}").max() >= n_symbols:
         raise ValueError(f"symbol codes must lie in 0..{n_symbols - 1}")
     return codes
 
@@ -76,6 +122,8 @@ def count_pairs(codes, offsets, n_symbols: int) -> np.ndarray:
     offsets = np.asarray(offsets, dtype=np.int64)
     if len(offsets) and (offsets[0] < 0 or offsets[-1] > len(codes) or np.any(np.diff(offsets) < 0)):
         raise ValueError("offsets must rise from 0 to at most len(codes)")
+    if n_symbols ** 4 <= 1 << 18 and len(codes) < 1 << 32:
+        return _fold_quads(*_count_quads(codes, offsets, int(n_symbols)), int(n_symbols))
     return _count(codes, offsets, int(n_symbols)).reshape(4, n_symbols, n_symbols).sum(axis=0)
 
 

@@ -62,6 +62,13 @@ def markdown(r: dict) -> str:
         ["MushroomRL `QLearning` on `FiniteMDP`", _n(rates["mushroomrl"]), _x(q["ratios"]["optseg_vs_mushroomrl"])]])
     lines += ["", f"The C reference's Q table is {'identical, bit for bit,' if q['c_reference_identical_q'] else '**not** identical'} "
               "to optseg's (same seed: MT19937 as numba seeds it, draws as NumPy's legacy `RandomState`)."]
+    lines += ["", "How the peers run: SimpleOptions' own `OptionAgent.run_agent` (macro-Q learning; it also runs its "
+              "intra-option pass after every option, which has nothing to update here) with `verbose_logging=False`, "
+              "on a `BaseEnvironment` subclass with the same P, rewards, starts and step cap (the episode ends at the "
+              "cap without the state being terminal, so the update bootstraps, as in optseg). MushroomRL: "
+              "`Core(QLearning, FiniteMDP).learn(n_steps=…, n_steps_per_fit=1, quiet=True)` with `EpsGreedy`, the goal "
+              "row of P zeroed (FiniteMDP's absorbing state) and `horizon` = the cap. Both draw from their own random "
+              "generators, so their episodes differ in detail; they run exactly optseg's number of steps."]
     if q.get("peer_error"):
         lines += ["", f"Peer error: `{q['peer_error']}`"]
 
@@ -131,11 +138,12 @@ def limits(r: dict) -> list[str]:
     t = by_name["transition counting vs memory copy (×)"]
     if t["met"] is False:
         out += [f"- **Counting reaches {t['measured']:.2f}× a memory copy, {t['factor_short']:.1f}× short of 0.3×.** "
-                "A copy moves 16–32 bytes per instruction; counting is a histogram — every symbol is a load, an add "
-                "and a store to a counter that depends on the symbol, about one increment per cycle at best. Four "
-                "interleaved sub-histograms already remove the store-to-load stalls of repeated pairs; counting "
-                "triples (one increment per two symbols) and quadruples were tried and measured no faster. "
-                "What is left is the increment rate of one core; a parallel pass over chunks would scale with cores, "
+                "A copy moves 16–32 bytes per instruction; counting is a histogram: every increment is a load, an "
+                "add and a store at an address that depends on the data. The kernel already counts runs of four "
+                "symbols (one increment per three pairs, in a table that stays in cache) and checks the codes in one "
+                "SIMD pass; the pair histogram with four interleaved sub-histograms, its path for large alphabets, "
+                "and a triple table measured slower. What is left is the increment rate of one core; a parallel "
+                "pass over chunks would scale with cores, "
                 "but this machine has two, shared."]
     for name in ("SMDP Q-learning vs SimpleOptions (×)", "primitive Q-learning vs SimpleOptions (×)",
                  "primitive Q-learning vs C reference (×)"):

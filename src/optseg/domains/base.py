@@ -63,35 +63,11 @@ class Domain:
 
     def action_code(self, token) -> int:
         """Action code for a name (``"Stacking(BlueBlock1)"``) or a number as people write it (``1``)."""
-        if isinstance(token, (int, np.integer)) and not isinstance(token, bool):
-            number = int(token)
-        else:
-            text = str(token).strip()
-            if text in self._name_index:
-                return self._name_index[text]
-            try:
-                number = int(text)
-            except ValueError:
-                raise KeyError(token) from None
-        if number not in self._id_index:
-            raise KeyError(token)
-        return self._id_index[number]
+        return _lookup(token, self._name_index, self._id_index)
 
     def state_code(self, token) -> int:
         """State index for a name (``"apart|square|covered"``) or an index."""
-        if isinstance(token, (int, np.integer)) and not isinstance(token, bool):
-            index = int(token)
-        else:
-            text = str(token).strip()
-            if text in self._state_index:
-                return self._state_index[text]
-            try:
-                index = int(text)
-            except ValueError:
-                raise KeyError(token) from None
-        if not 0 <= index < self.n_states:
-            raise KeyError(token)
-        return index
+        return _lookup(token, self._state_index, self._state_numbers)
 
     @cached_property
     def _name_index(self) -> dict[str, int]:
@@ -102,5 +78,26 @@ class Domain:
         return {number: code for code, number in enumerate(self.action_ids)}
 
     @cached_property
+    def _state_numbers(self) -> dict[int, int]:
+        return {k: k for k in range(self.n_states)}
+
+    @cached_property
     def _state_index(self) -> dict[str, int]:
         return {name: code for code, name in enumerate(self.state_names)}
+
+
+def _lookup(token, by_name: dict[str, int], by_number: dict[int, int]) -> int:
+    """A name, or a number (int or numeric text), to a code; ``KeyError(token)`` for anything else."""
+    if isinstance(token, (int, np.integer)) and not isinstance(token, bool):
+        number = int(token)
+    else:
+        text = str(token).strip()
+        if text in by_name:
+            return by_name[text]
+        try:
+            number = int(text)
+        except ValueError:
+            raise KeyError(token) from None
+    if number not in by_number:
+        raise KeyError(token)
+    return by_number[number]

@@ -102,6 +102,25 @@ def c_reference_rates(binary: Path, mdp, repeats: int, build: Path) -> dict:
             "Q": Q}
 
 
+def side_by_side(mdp, binary: Path, build: Path, repeats: int) -> tuple[dict, dict]:
+    """optseg's primitive loop and the C loop, one run of each in turn, so that both see the same load on
+    this shared machine."""
+    ours, c_ref = [], []
+    for _ in range(repeats):
+        ours.append(optseg_rates(mdp, [], 1))
+        c_ref.append(c_reference_rates(binary, mdp, 1, build))
+    kernel = [x for r in ours for x in r["kernel_seconds"]]
+    api = [x for r in ours for x in r["run_learning_seconds"]]
+    seconds = [x for r in c_ref for x in r["seconds"]]
+    steps = ours[0]["steps"]
+    merged = {**ours[0], "repeats": repeats, "kernel_seconds": kernel, "run_learning_seconds": api,
+              "updates_per_s": steps / statistics.median(kernel),
+              "run_learning_updates_per_s": steps / statistics.median(api)}
+    c_merged = {**c_ref[0], "repeats": repeats, "seconds": seconds,
+                "updates_per_s": c_ref[0]["steps"] / statistics.median(seconds)}
+    return merged, c_merged
+
+
 def write_peer_problem(path: Path, prob: dict, steps: dict) -> None:
     """Everything the peers need, as plain arrays (they run where optseg is not installed)."""
     mdp, open_loop, closed = prob["mdp"], prob["options"]["open"], prob["options"]["closed"]

@@ -118,10 +118,10 @@ def markdown(r: dict) -> str:
               "tabletop (17 primitives each), the largest with a two-valued switch — through the kernels' sparse "
               "model arrays (a dense P of 10^5 states would not fit).", ""]
     lines += _table(["states", "actions", "with evaluation s", "without s", "updates/s (without)", "Q table MB",
-                     "peak RSS MB (process, during the run)"],
+                     "peak RSS MB (its own process)"],
                     [[f"{x['states']:,}", str(x["actions"]), f"{x['with_evaluation']['seconds']:.3f}",
                       f"{x['without_evaluation']['seconds']:.3f}", _n(x["without_evaluation"]["updates_per_s"]),
-                      f"{x['q_table_mb']:.1f}", f"{x['with_evaluation']['process_peak_rss_mb']:.0f}"]
+                      f"{x['q_table_mb']:.1f}", f"{x['process_peak_rss_mb']:.0f}"]
                      for x in rep["by_states"]])
     lines += ["", "## What limits the numbers", ""] + limits(r) + [""]
     return "\n".join(lines)

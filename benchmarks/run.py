@@ -84,10 +84,11 @@ def _ratio(a, b) -> float | None:
 def learning_section(build: Path, repeats: int, bar) -> tuple[dict, dict]:
     prob = learning.problem()
     mdp = prob["mdp"]
-    ours = {kind: learning.optseg_rates(mdp, options, repeats) for kind, options in prob["options"].items()}
+    ours = {kind: learning.optseg_rates(mdp, options, repeats) for kind, options in prob["options"].items()
+            if kind != "primitive"}
     bar.update()
     binary = learning.build_c_reference(build)
-    c_ref = learning.c_reference_rates(binary, mdp, repeats, build)
+    ours["primitive"], c_ref = learning.side_by_side(mdp, binary, build, repeats)
     bar.update()
     problem_file = build / "problem.npz"
     learning.write_peer_problem(problem_file, prob, {kind: r["steps"] for kind, r in ours.items()})

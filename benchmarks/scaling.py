@@ -2,6 +2,7 @@
 tree, where the time goes), and one learning run on generated tabletops with more object groups."""
 from __future__ import annotations
 
+import json
 import os
 import pstats
 import subprocess
@@ -16,6 +17,7 @@ from optseg.rl import kernels
 from optseg.rl.choices import build_choices
 from optseg.rl.learn import LearningParams
 
+HERE = Path(__file__).resolve().parent
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
 
@@ -122,49 +124,45 @@ def generated_tabletop(groups: int, switch: bool):
             "prob": np.ones(S * A), "start": start, "goal": goal}
 
 
-def _reset_peak_rss() -> None:
-    """Linux: writing 5 to clear_refs resets this process's peak RSS (VmHWM) to its current RSS."""
-    with open("/proc/self/clear_refs", "w") as f:
-        f.write("5")
-
-
-def _peak_rss_mb() -> float:
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]) / 1024
-    return float("nan")
-
-
 def learning_run_on(world: dict, params: LearningParams, evaluate: bool) -> dict:
     S, A = world["states"], world["actions"]
     c = build_choices([], S, A)
     reward = np.full(S, -1.0)
     reward[world["goal"]] = 20.0
     pool = np.setdiff1d(np.arange(S), [world["goal"]]).astype(np.int64)
-    _reset_peak_rss()
     started = time.perf_counter()
     Q, returns, steps, _ = kernels.smdp_q_learning(
         world["ptr"], world["succ"], world["prob"], reward, world["goal"], A, c.available, c.kind, c.sequence,
         c.length, c.policy, c.members, c.subgoal, 0.8, params.alpha, params.epsilon, params.q_init, params.episodes,
         params.cap, pool, world["start"] if evaluate else -1, params.eval_cap, world["prob"], np.int64(1), False)
     seconds = time.perf_counter() - started
-    return {"seconds": seconds, "steps": int(steps.sum()), "updates_per_s": steps.sum() / seconds,
-            "process_peak_rss_mb": _peak_rss_mb()}
+    return {"seconds": seconds, "steps": int(steps.sum()), "updates_per_s": float(steps.sum() / seconds)}
+
+
+def one_size(groups: int, switch: bool) -> dict:
+    """One MDP learning run (the reproduction's parameters: 500 episodes, cap 100, the exact greedy
+    evaluation after every episode) and the same run without evaluation, on one world size."""
+    params = LearningParams()
+    learning_run_on(generated_tabletop(1, False), LearningParams(episodes=2), True)     # load the compiled code
+    world = generated_tabletop(groups, switch)
+    return {"groups": groups, "switch": switch, "states": world["states"], "actions": world["actions"],
+            "with_evaluation": learning_run_on(world, params, True),
+            "without_evaluation": learning_run_on(world, params, False),
+            "q_table_mb": world["states"] * world["actions"] * 8 / 2**20,
+            "evaluation_buffer_mb": (params.eval_cap + 1) * world["states"] * 8 / 2**20}
 
 
 def states_scaling(sizes=((1, False), (2, False), (3, False), (3, True))) -> list[dict]:
-    """One MDP learning run (the reproduction's parameters: 500 episodes, cap 100, the exact greedy
-    evaluation after every episode) and the same run without evaluation, per world size."""
-    params = LearningParams()
-    warm = generated_tabletop(1, False)
-    learning_run_on(warm, LearningParams(episodes=2), True)
+    """:func:`one_size` per world size, each in a fresh process so that its peak memory is its own."""
     rows = []
     for groups, switch in sizes:
-        world = generated_tabletop(groups, switch)
-        rows.append({"groups": groups, "switch": switch, "states": world["states"], "actions": world["actions"],
-                     "with_evaluation": learning_run_on(world, params, True),
-                     "without_evaluation": learning_run_on(world, params, False),
-                     "q_table_mb": world["states"] * world["actions"] * 8 / 2**20,
-                     "evaluation_buffer_mb": (params.eval_cap + 1) * world["states"] * 8 / 2**20})
+        code = (f"import json, sys; sys.path.insert(0, {str(HERE)!r}); import scaling; "
+                f"print(json.dumps(scaling.one_size({groups}, {switch})))")
+        proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+        out = proc.stdout.read()
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            raise RuntimeError(f"state scaling for {groups} groups failed ({proc.returncode})")
+        rows.append({**json.loads(out), "process_peak_rss_mb": usage.ru_maxrss / 1024})
     return rows

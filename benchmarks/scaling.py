@@ -152,17 +152,22 @@ def one_size(groups: int, switch: bool) -> dict:
             "evaluation_buffer_mb": (params.eval_cap + 1) * world["states"] * 8 / 2**20}
 
 
+def _peak_rss_mb() -> float:
+    """This process's peak resident memory (VmHWM); ``exec`` starts it afresh, so a child's is its own."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
 def states_scaling(sizes=((1, False), (2, False), (3, False), (3, True))) -> list[dict]:
     """:func:`one_size` per world size, each in a fresh process so that its peak memory is its own."""
     rows = []
     for groups, switch in sizes:
         code = (f"import json, sys; sys.path.insert(0, {str(HERE)!r}); import scaling; "
-                f"print(json.dumps(scaling.one_size({groups}, {switch})))")
-        proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-        out = proc.stdout.read()
-        _, status, usage = os.wait4(proc.pid, 0)
-        proc.returncode = os.waitstatus_to_exitcode(status)
-        if proc.returncode != 0:
-            raise RuntimeError(f"state scaling for {groups} groups failed ({proc.returncode})")
-        rows.append({**json.loads(out), "process_peak_rss_mb": usage.ru_maxrss / 1024})
+                f"row = scaling.one_size({groups}, {switch}); row['process_peak_rss_mb'] = scaling._peak_rss_mb(); "
+                "print(json.dumps(row))")
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        rows.append(json.loads(done.stdout))
     return rows

@@ -119,3 +119,15 @@ def test_reproduce_refuses_a_test_log_without_gold_segments(tmp_path, capsys):
                     "T,1,2,1on3|square|covered,tower|square|covered,\n")
     assert main(["reproduce", "--test", str(test), "--out", str(tmp_path / "out"), "--quick"]) == 2
     assert "test.csv, row 2, column 'segment': missing value" in capsys.readouterr().err
+
+
+def test_outputs_get_the_usual_permissions(tmp_path, small_log):
+    import os
+    import stat
+
+    umask = os.umask(0o022)
+    try:
+        write_log(small_log, tmp_path / "x.csv")
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE((tmp_path / "x.csv").stat().st_mode) == 0o644

@@ -20,9 +20,9 @@ def register(commands) -> None:
     p.add_argument("--test", help="test-session log with gold 'segment' labels")
     p.add_argument("--data-seed", type=int, default=0, help="seed of the simulated data (default 0)")
     p.add_argument("--workers", type=int, help="processes for the learning grid (default: all cores)")
-    p.add_argument("--through-vision", nargs="?", const="webcam", choices=["clean", "webcam"], metavar="PRESET",
+    p.add_argument("--through-vision", nargs="?", const="webcam", choices=["clean", "webcam", "cheap"], metavar="PRESET",
                    help="render every session, perceive it with the blob tracker and run everything on what "
-                        "was seen (camera preset clean|webcam, default webcam; minutes)")
+                        "was seen (camera preset clean|webcam|cheap, default webcam; minutes)")
     p.set_defaults(run=_reproduce)
 
     p = commands.add_parser("options", help="find options in a demonstration log (human-like segmentation)")

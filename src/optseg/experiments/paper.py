@@ -18,7 +18,7 @@ from ..options import count_by_label, extract_options, save_options
 from ..options.human import DEFAULT_MIN_SUPPORT
 from ..rl.learn import LearningParams
 from ..rl.mdp import TabularMDP
-from ..simulate import simulate_test, simulate_training
+from ..simulate import NO_NOISE, ParticipantModel, simulate_test, simulate_training
 from . import figures, report
 from .learning_study import GAMMAS, METHODS, LearningSetup, run_grid, sensitivity, summarize_grid
 from .segmentation_study import AGGREGATE, fit_models, pooling_curve, segment_test, segmentation_rows
@@ -57,7 +57,9 @@ class ReproduceConfig:
 
 def load_data(config: ReproduceConfig) -> tuple[DemoLog, DemoLog]:
     """The demonstrations and the test log, checked for what the pipeline needs beyond the schema."""
-    train = read_log(config.demos) if config.demos else simulate_training(config.participants, config.data_seed)
+    # through vision, the camera is the only vision system: simulate people without the simulated one
+    people = ParticipantModel(noise=NO_NOISE) if config.through_vision else ParticipantModel()
+    train = read_log(config.demos) if config.demos else simulate_training(config.participants, config.data_seed, people)
     test = read_log(config.test) if config.test else simulate_test(seed=config.data_seed)
     _require(train, train.state_before >= 0, config.demos, "state_before", "options and the MDP need states")
     _require(train, train.state_after >= 0, config.demos, "state_after", "options and the MDP need states")

@@ -108,6 +108,13 @@ def markdown(r: dict) -> str:
               f"**{rep['wall_s']:.1f} s** wall, peak memory {rep['peak_rss_mb']:.0f} MB (summed RSS of the process tree).", ""]
     lines += _table(["seeds", "wall s", "peak RSS MB"],
                     [[str(x["seeds"]), f"{x['wall_s']:.1f}", f"{x['peak_rss_mb']:.0f}"] for x in rep["by_seeds"]])
+    first, last = rep["by_seeds"][0], rep["by_seeds"][-1]
+    if last["seeds"] > first["seeds"]:
+        per_seed = (last["wall_s"] - first["wall_s"]) / (last["seeds"] - first["seeds"])
+        lines += ["", f"From {first['seeds']} to {last['seeds']} seeds the wall time grows by {per_seed:.2f} s per seed; "
+                      f"the ~{first['wall_s'] - per_seed * first['seeds']:.0f} s left at zero seeds is fixed cost (worker "
+                      "start-up and loading compiled code, the bootstrap — its cost is per group, not per seed — "
+                      "figures and the report)."]
     prof = rep["profile"]
     lines += ["", f"Where the time goes ({prof['seeds']} seeds, main process under cProfile, "
                   f"{prof['profiled_total_s']:.1f} s profiled; the learning grid's time is the wait for its workers):", ""]

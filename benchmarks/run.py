@@ -4,7 +4,8 @@ and the wall time and peak memory of ``optseg reproduce`` — into ``benchmarks/
 ``benchmarks/RESULTS.md``.  Rates are medians of repeated runs (other users share the cores; the load
 average is recorded before and after).
 
-usage: python benchmarks/run.py [--quick]   (--quick: small sizes, written under benchmarks/build/quick/)
+usage: python benchmarks/run.py [--quick | --report-only]
+  --quick: small sizes, written under benchmarks/build/quick/; --report-only: RESULTS.md from results.json
 """
 from __future__ import annotations
 
@@ -197,7 +198,12 @@ def targets(results: dict) -> list[dict]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, written under benchmarks/build/quick/")
+    parser.add_argument("--report-only", action="store_true", help="rewrite RESULTS.md from results.json")
     args = parser.parse_args(argv)
+    if args.report_only:
+        results = json.loads((HERE / "results.json").read_text())
+        write_text(HERE / "RESULTS.md", report.markdown(results))
+        return 0
     build = HERE / "build" / ("quick" if args.quick else "")
     build.mkdir(parents=True, exist_ok=True)
     out_dir = build if args.quick else HERE

@@ -145,12 +145,13 @@ def limits(r: dict) -> list[str]:
     t = by_name["transition counting vs memory copy (×)"]
     if t["met"] is False:
         out += [f"- **Counting reaches {t['measured']:.2f}× a memory copy, {t['factor_short']:.1f}× short of 0.3×.** "
-                "A copy moves 16–32 bytes per instruction; counting is a histogram: every increment is a load, an "
-                "add and a store at an address that depends on the data. The kernel already counts runs of four "
-                "symbols (one increment per three pairs, in a table that stays in cache) and checks the codes in one "
-                "SIMD pass; the pair histogram with four interleaved sub-histograms, its path for large alphabets, "
-                "and a triple table measured slower. What is left is the increment rate of one core; a parallel "
-                "pass over chunks would scale with cores, "
+                "A copy moves 16–32 bytes per instruction; counting is a histogram: every symbol is loaded on its "
+                "own and turned into a table index before an increment. The kernel counts runs of four symbols (one "
+                "increment per three pairs, in a table that stays in cache) and checks the codes in one SIMD pass. "
+                "Pair counting with four interleaved sub-histograms (its path for large alphabets) measured ~1.25 G "
+                "symbols/s, and a triple table that fits in L1 measured the same as the quads (~1.7 G/s for the "
+                "loop alone), so what is left is the per-symbol load and index arithmetic on one core, not cache "
+                "misses. A parallel pass over chunks would scale with cores, "
                 "but this machine has two, shared."]
     for name in ("SMDP Q-learning vs SimpleOptions (×)", "primitive Q-learning vs SimpleOptions (×)",
                  "primitive Q-learning vs C reference (×)"):

@@ -148,9 +148,9 @@ def limits(r: dict) -> list[str]:
                 "A copy moves 16–32 bytes per instruction; counting is a histogram: every symbol is loaded on its "
                 "own and turned into a table index before an increment. The kernel counts runs of four symbols (one "
                 "increment per three pairs, in a table that stays in cache) and checks the codes in one SIMD pass. "
-                "Pair counting with four interleaved sub-histograms (its path for large alphabets) measured ~1.25 G "
-                "symbols/s, and a triple table that fits in L1 measured the same as the quads (~1.7 G/s for the "
-                "loop alone), so what is left is the per-symbol load and index arithmetic on one core, not cache "
+                "While the kernel was developed (not in this run), pair counting with four interleaved "
+                "sub-histograms (its path for large alphabets) measured ~1.25 G symbols/s, and a triple table that "
+                "fits in L1 measured the same as the quads (~1.7 G/s for the loop alone), so what is left is the per-symbol load and index arithmetic on one core, not cache "
                 "misses. A parallel pass over chunks would scale with cores, "
                 "but this machine has two, shared."]
     for name in ("SMDP Q-learning vs SimpleOptions (×)", "primitive Q-learning vs SimpleOptions (×)",

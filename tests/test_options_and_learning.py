@@ -175,3 +175,14 @@ def test_learning_is_reproducible_per_seed():
     a, b = run_learning(mdp, None, 0.8, 11, params), run_learning(mdp, None, 0.8, 11, params)
     assert np.array_equal(a.Q, b.Q) and np.array_equal(a.returns, b.returns)
     assert not np.array_equal(a.Q, run_learning(mdp, None, 0.8, 12, params).Q)
+
+
+def test_cumulative_successor_probabilities_match_a_per_pair_cumsum():
+    from optseg.rl.learn import model_arrays
+    from optseg.simulate import simulate_training
+
+    mdp = TabularMDP.from_log(simulate_training(6, seed=4))
+    ptr, succ, prob, cum = model_arrays(mdp)
+    assert (np.diff(ptr) > 1).any()                      # some pairs really are stochastic
+    for k in range(len(ptr) - 1):
+        assert np.array_equal(cum[ptr[k]:ptr[k + 1]], np.cumsum(prob[ptr[k]:ptr[k + 1]]))

@@ -104,6 +104,11 @@ def iqm(values) -> float:
     return float(stats.trim_mean(np.asarray(values, dtype=float), 0.25))
 
 
+def _iqm_along(values, axis=-1):
+    """The IQM of every resample at once (scipy's vectorised bootstrap)."""
+    return stats.trim_mean(values, 0.25, axis=axis)
+
+
 def summarize(values, seed: int = 0, resamples: int = 2000) -> dict:
     """IQM with a 95% percentile-bootstrap interval over seeds; NaNs (failed fits, never optimal) are
     counted in ``failed_fits`` and left out of the statistics, never silently dropped."""
@@ -112,7 +117,7 @@ def summarize(values, seed: int = 0, resamples: int = 2000) -> dict:
     out = {"iqm": float("nan"), "ci95": [float("nan"), float("nan")],
            "per_seed": [None if not np.isfinite(v) else float(v) for v in values], "failed_fits": int((~np.isfinite(values)).sum())}
     if len(finite) >= 2 and np.ptp(finite) > 0:
-        res = stats.bootstrap((finite,), iqm, n_resamples=resamples, method="percentile",
+        res = stats.bootstrap((finite,), _iqm_along, n_resamples=resamples, method="percentile", vectorized=True,
                               random_state=np.random.default_rng(seed))
         out["ci95"] = [float(res.confidence_interval.low), float(res.confidence_interval.high)]
     elif len(finite):

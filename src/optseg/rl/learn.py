@@ -46,10 +46,14 @@ class LearningRun:
 
 
 def model_arrays(mdp: TabularMDP):
+    """Sparse successors plus their cumulative probabilities within each (s, a), summed in the same order
+    as a per-pair ``np.cumsum`` — one vector step per successor position instead of a loop over pairs."""
     ptr, succ, prob = mdp.successors
-    cum = np.empty_like(prob)
-    for k in range(len(ptr) - 1):
-        cum[ptr[k]:ptr[k + 1]] = np.cumsum(prob[ptr[k]:ptr[k + 1]])
+    cum = prob.copy()
+    starts, lengths = ptr[:-1], np.diff(ptr)
+    for k in range(1, int(lengths.max(initial=1))):
+        at = starts[lengths > k] + k
+        cum[at] = cum[at - 1] + prob[at]
     return ptr, succ, prob, cum
 
 

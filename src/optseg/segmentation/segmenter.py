@@ -13,7 +13,7 @@ import numpy as np
 from .rules import absolute_threshold, below, local_minima, paper_threshold
 from .transitions import MEASURES, TransitionModel, flatten, join_with_marker, within_pairs
 
-RULES = ("paper", "absolute", "relative", "bidirectional")
+RULES = ("paper", "absolute", "relative", "bidirectional", "mdl")
 PAIRED_MEASURES = ("ftp", "btp")   # what the bidirectional rule reads, whatever ``measure`` says
 
 
@@ -68,9 +68,12 @@ class Segmenter:
     ``bidirectional`` (ours: iff a strict local minimum of forward *or* of backward TP — a word-final unit
     predicts its successor poorly, a word-initial one is poorly predicted by its predecessor, and the two
     dips may fall on neighbouring pairs, which lets one-unit words through; it reads ftp and btp and
-    ignores ``measure``).  ``measure``: ``ftp``, ``btp`` or ``mi``.  ``edge_marker``: join sequences with a marker, so that
-    sequence edges enter the counts and the neighbours of the first and last pairs (the convention of
-    bootphon/wordseg; default off: counts never cross a sequence edge).  ``min_count``: pool symbols seen
+    ignores ``measure``), ``mdl`` (ours: fits every other rule × measure and keeps the one whose
+    segmentation of the training sequences has the shortest two-part code, :mod:`.selection`; ``selected``
+    is the kept segmenter, and ``measure`` is ignored).  ``measure``: ``ftp``, ``btp`` or ``mi``.
+    ``edge_marker``: join sequences with a marker, so that sequence edges enter the counts and the
+    neighbours of the first and last pairs (the convention of bootphon/wordseg; default off: counts never
+    cross a sequence edge).  ``min_count``: pool symbols seen
     fewer times than this into one rare symbol, so that one-off symbols do not get confident
     probabilities of 1 from a single pair.
     """
@@ -81,6 +84,7 @@ class Segmenter:
     min_count: int = 1
     vocabulary: Vocabulary | None = None
     model: TransitionModel | None = None
+    selected: Segmenter | None = None
 
     def __post_init__(self):
         if self.rule not in RULES:
@@ -92,6 +96,11 @@ class Segmenter:
 
     def fit(self, sequences) -> Segmenter:
         sequences = _checked(sequences)
+        if self.rule == "mdl":
+            from .selection import shortest
+
+            chosen, _ = shortest(self, sequences)
+            return replace(self, vocabulary=chosen.vocabulary, model=chosen.model, selected=chosen)
         vocabulary = Vocabulary.learn(sequences, self.min_count, self.edge_marker)
         encoded = [vocabulary.encode(seq) for seq in sequences]
         model = TransitionModel.fit(encoded, vocabulary.size, marker=vocabulary.marker)
@@ -100,7 +109,7 @@ class Segmenter:
     def values(self, sequences) -> list[np.ndarray]:
         """The measure of every neighbouring pair, per sequence."""
         stream, valid, inner, lengths = self._stream(sequences)
-        return np.split(self._pairs(self.measure, stream)[inner], np.cumsum(lengths - 1)[:-1])
+        return np.split(self._pairs((self.selected or self).measure, stream)[inner], np.cumsum(lengths - 1)[:-1])
 
     def boundaries(self, sequences) -> list[np.ndarray]:
         """Per sequence, ``out[k]`` is True where a boundary falls between symbols ``k`` and ``k+1``."""
@@ -119,6 +128,8 @@ class Segmenter:
     def threshold(self) -> float | None:
         """The fitted threshold of the threshold rules (None for the others)."""
         self._require_fitted()
+        if self.selected is not None:
+            return self.selected.threshold()
         if self.rule == "paper":
             rows = np.ones(self.model.n_symbols, dtype=bool)
             if self.vocabulary.marker is not None:
@@ -132,6 +143,8 @@ class Segmenter:
         return self.model.measure(measure)[stream[:-1], stream[1:]]
 
     def _flags(self, stream: np.ndarray, valid: np.ndarray) -> np.ndarray:
+        if self.selected is not None:
+            return self.selected._flags(stream, valid)
         if self.rule == "bidirectional":
             forward, backward = (local_minima(self._pairs(name, stream), valid) for name in PAIRED_MEASURES)
             return forward | backward

@@ -99,7 +99,7 @@ class Segmenter:
         if self.rule == "mdl":
             from .selection import shortest
 
-            chosen, _ = shortest(self, sequences)
+            chosen = shortest(self, sequences)
             return replace(self, vocabulary=chosen.vocabulary, model=chosen.model, selected=chosen)
         vocabulary = Vocabulary.learn(sequences, self.min_count, self.edge_marker)
         encoded = [vocabulary.encode(seq) for seq in sequences]

@@ -69,14 +69,15 @@ def code_length(tokens) -> float:
     return lexicon_length(tokens) + corpus_length(tokens)
 
 
-def shortest(template, sequences) -> tuple:
-    """Fit every candidate on ``sequences`` and return the one whose segmentation of them has the shortest
-    code (the first in :func:`candidates` order on a tie), with the code length of each candidate."""
-    lengths, best = [], None
-    for candidate in candidates(template):
-        fitted = candidate.fit(sequences)
-        bits = code_length(words(sequences, fitted.boundaries(sequences)))
-        lengths.append(((fitted.rule, fitted.measure), bits))
-        if best is None or bits < best[1]:
-            best = (fitted, bits)
-    return best[0], dict(lengths)
+def choose(sequences, segmentations) -> int:
+    """Index of the segmentation (per sequence, its boundary flags) of ``sequences`` with the shortest
+    code; the first one on a tie."""
+    lengths = [code_length(words(sequences, flags)) for flags in segmentations]
+    return int(np.argmin(lengths))
+
+
+def shortest(template, sequences):
+    """Every candidate fitted on ``sequences``; the one whose segmentation of them has the shortest code
+    (the first in :func:`candidates` order on a tie)."""
+    fitted = [candidate.fit(sequences) for candidate in candidates(template)]
+    return fitted[choose(sequences, [f.boundaries(sequences) for f in fitted])]

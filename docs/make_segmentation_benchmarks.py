@@ -18,13 +18,14 @@ from optseg.fileio import write_text
 from optseg.segmentation.corpora import Corpus, log_corpus, read_corpus
 from optseg.segmentation.scores import bootstrap, count
 from optseg.segmentation.segmenter import Segmenter
+from optseg.segmentation.selection import code_length, words
 from optseg.segmentation.transitions import MEASURES
 from optseg.simulate import simulate_test, simulate_training
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "research-data"
 CLASSIC = ("paper", "absolute", "relative")
-NEW = "bidirectional"
+NEW = ("bidirectional", "mdl")
 
 
 @dataclass(frozen=True)
@@ -63,15 +64,19 @@ def configurations():
     for rule in CLASSIC:
         for measure in MEASURES:
             yield rule, measure
-    yield NEW, "ftp+btp"
+    yield "bidirectional", "ftp+btp"
+    yield "mdl", "shortest code"
 
 
 def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
     train = case.train or case.test
-    segmenter = Segmenter(rule, "ftp" if rule == NEW else measure, edge_marker=True).fit(train.sequences)
+    segmenter = Segmenter(rule, "ftp" if rule in NEW else measure, edge_marker=True).fit(train.sequences)
     counts = count(case.test.sequences, segmenter.boundaries(case.test.sequences), case.test.gold)
+    if rule == "mdl":
+        measure = f"shortest code: {segmenter.selected.rule}, {segmenter.selected.measure}"
+    bits = code_length(words(train.sequences, segmenter.boundaries(train.sequences)))
     return {"rule": rule, "measure": measure, "scores": counts.totals(),
-            "ci": bootstrap(counts, resamples, seed=0)}
+            "ci": bootstrap(counts, resamples, seed=0), "bits": bits}
 
 
 def fmt(prf, ci=None) -> str:
@@ -87,8 +92,10 @@ def page(results, resamples: int, seconds: float) -> str:
            "Counting follows bootphon/wordseg, the defaults of `optseg score`: utterances (recordings, "
            "sessions) are joined by an edge marker, and edges are scored as `wordseg-eval` scores them. "
            f"F-scores with 95% percentile-bootstrap intervals over utterances ({resamples} resamples, seed 0). "
-           "`bidirectional` is our rule (docs/segmentation.md): a strict local dip of forward *or* of "
-           "backward TP; it has no measure of its own.", ""]
+           "`bidirectional` and `mdl` are our rules (docs/segmentation.md): a strict local dip of forward "
+           "*or* of backward TP; and the rule × measure whose segmentation of the training corpus has the "
+           "shortest two-part code (lexicon + corpus), chosen without gold. Neither has a measure of its "
+           "own; the `mdl` row names the one it chose.", ""]
     out += ["## Corpora", "", "| corpus | level | utterances | units | gold boundaries | note |", "|---|---|---|---|---|---|"]
     for case, _ in results:
         units = sum(len(s) for s in case.test.sequences)
@@ -114,24 +121,64 @@ def page(results, resamples: int, seconds: float) -> str:
     return "\n".join(out)
 
 
+def _best_classic(rows) -> dict:
+    return max((r for r in rows if r["rule"] in CLASSIC), key=lambda r: r["scores"]["boundary_noedge"].f1)
+
+
 def _new_rule_section(results) -> list[str]:
-    out = ["## The bidirectional rule against the best classic rule", "",
-           "Chosen by reasoning among a handful of candidates that we did try on these same corpora "
-           "(docs/segmentation.md lists them), so these are not held-out numbers; reported on every corpus, "
-           "wins and losses alike. The best classic rule is picked with hindsight, per corpus, from nine "
-           "(rule, measure) pairs, which no user can do without gold.", "",
-           "| corpus | level | best classic (rule, measure) | its F | bidirectional F [95% CI] | difference |",
-           "|---|---|---|---|---|---|"]
-    wins = 0
+    out = ["## Our rules against the best classic rule", "",
+           "Both were chosen by reasoning, and tried on these same corpora before being kept "
+           "(docs/segmentation.md says what else was tried), so these are not held-out numbers; reported on "
+           "every corpus, wins and losses alike. The best classic rule is picked with hindsight, per corpus, "
+           "from nine (rule, measure) pairs, which no user can do without gold; `mdl` picks among the same nine "
+           "and `bidirectional`, by the code length alone.", "",
+           "| corpus | level | best classic (rule, measure) | its F | bidirectional F [95% CI] | difference "
+           "| mdl's choice | mdl F [95% CI] | difference |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    wins = dict.fromkeys(NEW, 0)
     for case, rows in results:
-        classic = max((r for r in rows if r["rule"] in CLASSIC), key=lambda r: r["scores"]["boundary_noedge"].f1)
-        new = next(r for r in rows if r["rule"] == NEW)
-        a, b = classic["scores"]["boundary_noedge"].f1, new["scores"]["boundary_noedge"].f1
-        wins += b >= a
+        classic = _best_classic(rows)
+        a = classic["scores"]["boundary_noedge"].f1
+        cells = []
+        for rule in NEW:
+            r = next(r for r in rows if r["rule"] == rule)
+            b = r["scores"]["boundary_noedge"].f1
+            wins[rule] += b >= a
+            if rule == "mdl":
+                cells.append(r["measure"].removeprefix("shortest code: "))
+            cells += [fmt(r["scores"]["boundary_noedge"], r["ci"]["boundary_noedge"]), f"{b - a:+.3f}"]
         out.append(f"| {case.name} | {case.level} | {classic['rule']}, {classic['measure']} | {a:.3f} | "
-                   f"{fmt(new['scores']['boundary_noedge'], new['ci']['boundary_noedge'])} | {b - a:+.3f} |")
-    out += ["", f"The bidirectional rule scores at least as well as the best classic rule on {wins} of "
-            f"{len(results)} corpus levels{'' if wins == len(results) else ', and loses on the others'}.", ""]
+                   + " | ".join(cells) + " |")
+    out.append("")
+    for rule in NEW:
+        out.append(f"`{rule}` scores at least as well as the best classic rule on {wins[rule]} of {len(results)} "
+                   f"corpus levels{'' if wins[rule] == len(results) else ', and loses on the others'}.")
+    return out + [""] + _code_length_section(results)
+
+
+def _code_length_section(results) -> list[str]:
+    out = ["## What the code length prefers", "",
+           "Two-part code length in bits (lexicon + corpus) of the training corpus as each segmentation "
+           "cuts it: the candidate `mdl` keeps (the shortest), the best classic rule by F, and the gold "
+           "segmentation (where the training corpus has one).", "",
+           "| corpus | level | mdl's choice | its bits | best classic by F | its bits | gold bits | gold shorter than every candidate |",
+           "|---|---|---|---|---|---|---|---|"]
+    for case, rows in results:
+        train = case.train or case.test
+        chosen = next(r for r in rows if r["rule"] == "mdl")
+        classic = _best_classic(rows)
+        gold = "—" if train.gold is None else code_length(words(train.sequences, train.gold))
+        shorter = "—" if train.gold is None else ("yes" if gold < chosen["bits"] else "no")
+        gold = gold if gold == "—" else f"{gold:.0f}"
+        out.append(f"| {case.name} | {case.level} | {chosen['measure'].removeprefix('shortest code: ')} | "
+                   f"{chosen['bits']:.0f} | {classic['rule']}, {classic['measure']} | {classic['bits']:.0f} | "
+                   f"{gold} | {shorter} |")
+    out += ["", "Where the gold segmentation is shorter than every candidate, the criterion is sound but no "
+            "candidate comes near gold, and the nearly-unit segmentation of the paper's threshold (few short "
+            "types, used often) describes the corpus more briefly than a relative rule's lexicon of hundreds "
+            "of types, many seen once: on a corpus of a few hundred utterances a word seen once costs more to "
+            "list than to spell out. Where gold is longer than the chosen candidate, the unigram code itself "
+            "prefers another segmentation than the annotators'.", ""]
     return out
 
 

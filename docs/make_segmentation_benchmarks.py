@@ -16,7 +16,7 @@ from tqdm import tqdm
 
 from optseg.fileio import write_text
 from optseg.segmentation.corpora import Corpus, log_corpus, read_corpus
-from optseg.segmentation.scores import bootstrap, count
+from optseg.segmentation.scores import bootstrap, count, score
 from optseg.segmentation.segmenter import Segmenter
 from optseg.segmentation.selection import code_length, words
 from optseg.segmentation.transitions import MEASURES
@@ -179,7 +179,30 @@ def _code_length_section(results) -> list[str]:
             "of types, many seen once: on a corpus of a few hundred utterances a word seen once costs more to "
             "list than to spell out. Where gold is longer than the chosen candidate, the unigram code itself "
             "prefers another segmentation than the annotators'.", ""]
-    return out
+    return out + _size_section(results)
+
+
+def _size_section(results, sizes=(301, 1000, 3000)) -> list[str]:
+    """Is corpus size what separates Brent from the small corpora?  The first N Brent utterances, scored
+    alone (no bootstrap): the rule mdl keeps and the best of the nine classic pairs on that prefix."""
+    brent = next(case.test for case, _ in results if case.name == "Brent br-phono")
+    out = ["### The same choice on the first N Brent utterances", "",
+           "| utterances | mdl's choice | mdl F | best classic (rule, measure) | its F | difference |",
+           "|---|---|---|---|---|---|"]
+    for n in (*sizes, len(brent)):
+        part = brent.head(n)
+        f = {}
+        for rule, measure in configurations():
+            if rule == "bidirectional":
+                continue
+            seg = Segmenter(rule, "ftp" if rule in NEW else measure, edge_marker=True).fit(part.sequences)
+            f[rule, measure] = score(part.sequences, seg.boundaries(part.sequences), part.gold)["boundary_noedge"].f1
+            if rule == "mdl":
+                chosen = f"{seg.selected.rule}, {seg.selected.measure}"
+        mdl = f.pop(("mdl", "shortest code"))
+        best = max(f, key=f.get)
+        out.append(f"| {n} | {chosen} | {mdl:.3f} | {best[0]}, {best[1]} | {f[best]:.3f} | {mdl - f[best]:+.3f} |")
+    return out + [""]
 
 
 def _paper_rule_section(results) -> list[str]:

@@ -103,6 +103,8 @@ def test_mdl_fits_on_training_and_segments_other_sequences():
     assert mdl.segment([["bo", "ne", "ti", "ka", "mi", "so"]]) == [[["bo", "ne", "ti"], ["ka", "mi", "so"]]]
     with pytest.raises(ValueError, match="fit the segmenter first"):
         Segmenter("mdl").boundaries(train)
+    with pytest.raises(ValueError, match="no transitions"):          # the paper's threshold has nothing to average
+        Segmenter("mdl").fit([["a"], ["b"]])
 
 
 def test_score_accepts_the_mdl_rule(tmp_path, capsys):

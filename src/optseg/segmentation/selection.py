@@ -1,4 +1,4 @@
-"""The ``mdl`` rule: pick, per corpus, the classic segmentation that describes the corpus most briefly.
+"""The ``mdl`` rule: of the other rules' segmentations of a corpus, keep the one that describes it most briefly.
 
 No single (rule, measure) is best on every corpus, and which one is best cannot be read off gold that a
 user does not have.  Minimum description length (de Marcken 1996, Goldsmith 2001, Zhikov et al. 2010)

@@ -161,7 +161,8 @@ def _code_length_section(results) -> list[str]:
            "Two-part code length in bits (lexicon + corpus) of the training corpus as each segmentation "
            "cuts it: the candidate `mdl` keeps (the shortest), the best classic rule by F, and the gold "
            "segmentation (where the training corpus has one).", "",
-           "| corpus | level | mdl's choice | its bits | best classic by F | its bits | gold bits | gold shorter than every candidate |",
+           "| corpus | level | mdl's choice | its bits | best classic by F | its bits | gold bits "
+           "| gold shorter than every candidate |",
            "|---|---|---|---|---|---|---|---|"]
     for case, rows in results:
         train = case.train or case.test

@@ -1,5 +1,4 @@
 """Demonstration logs: round trips in every format and one clear error per kind of bad input."""
-import json
 import subprocess
 import sys
 

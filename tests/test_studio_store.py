@@ -10,7 +10,7 @@ import pytest
 from optseg.cli import main
 from optseg.domains.tabletop import NON_MOTION, START, TABLETOP
 from optseg.errors import InputError
-from optseg.logs import read_log, write_log
+from optseg.logs import read_log
 from optseg.simulate import NO_NOISE, ParticipantModel, segment_label, simulate_test, simulate_training
 from optseg.studio.analysis import analyse
 from optseg.studio.store import Conflict, NotFound, Store, instruction_order

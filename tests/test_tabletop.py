@@ -1,6 +1,5 @@
 """The tabletop world against DESIGN.md's action table, row by row."""
 import gymnasium
-import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 

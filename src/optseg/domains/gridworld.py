@@ -26,16 +26,15 @@ def two_rooms(height: int = 5, room_width: int = 5, door_row: int = 2) -> Domain
     for (r, c), s in index.items():
         for a, (dr, dc) in enumerate(MOVES):
             target = (r + dr, c + dc)
-            if target in index and not _cuts_wall_corner((r, c), target, wall, door_row):
+            if target in index and not _jumps_the_wall(c, target[1], wall):
                 table[s, a] = index[target]
     goal = index[(height // 2, wall + 1 + room_width // 2)]
     return Domain("two-rooms", tuple(f"{r},{c}" for r, c in cells), MOVE_NAMES, table, len(MOVES), index[(0, 0)], goal)
 
 
-def _cuts_wall_corner(a, b, wall, door_row) -> bool:
+def _jumps_the_wall(c0: int, c1: int, wall: int) -> bool:
     """A diagonal step may not pass from one room to the other except through the door cell itself."""
-    (r0, c0), (r1, c1) = a, b
-    return (c0 < wall < c1 or c1 < wall < c0)
+    return c0 < wall < c1 or c1 < wall < c0
 
 
 def door_state(domain: Domain, door_row: int = 2, room_width: int = 5) -> int:

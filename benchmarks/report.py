@@ -162,12 +162,8 @@ def limits(r: dict) -> list[str]:
                     "offers twice (ε-greedy with random tie-breaking, then the bootstrap maximum) and samples a "
                     "successor; the C loop does the same work. The rate moves by ±20% with the shared machine's load."]
     t = next(t for name, t in by_name.items() if name.startswith("optseg reproduce"))
-    phases = r["reproduce"]["profile"]["phases"]
-    share = phases["summarize"]["share"]
+    phases = {k: v for k, v in r["reproduce"]["profile"]["phases"].items() if not v["what"].startswith("  ")}
+    top = max(phases.values(), key=lambda v: v["share"])
     out += [f"- `optseg reproduce` took {t['measured']:.1f} s ({'within' if t['met'] else 'over'} the 60 s goal). "
-            f"The largest single phase is the bootstrap of the seed statistics ({100 * share:.0f}% of the profiled "
-            "main process): `evaluate.summarize` calls `scipy.stats.bootstrap` with a scalar statistic, so "
-            "the interquartile mean runs once per resample in Python (2,000 × 27 groups). Passing a vectorised "
-            "statistic (`vectorized=True`, `axis=-1`) would remove most of it; that module is not the benchmark's "
-            "to change."]
+            f"Its largest phase in the profiled main process is {top['what']} ({100 * top['share']:.0f}%)."]
     return out

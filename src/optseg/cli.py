@@ -20,12 +20,18 @@ def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
     parser = argparse.ArgumentParser(prog="optseg", description="Discover options from demonstrations by "
-                                     "human-like action segmentation, and measure how much they speed up learning.")
+                                     "human-like action segmentation, and measure how much they speed up learning.",
+                                     formatter_class=_one_line_per_command)
     parser.add_argument("--version", action="version", version=f"optseg {__version__}")
     commands = parser.add_subparsers(title="commands", metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(commands)
     return parser
+
+
+def _one_line_per_command(prog):
+    """Wide enough that every command's help stays on its own line."""
+    return argparse.HelpFormatter(prog, max_help_position=18, width=160)
 
 
 def main(argv=None) -> int:

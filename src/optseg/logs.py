@@ -105,7 +105,17 @@ class DemoLog:
 
 
 def build_log(rows, domain: Domain = TABLETOP, path="<rows>") -> DemoLog:
-    """Validate raw rows (dicts of column → value, strings or numbers) into a :class:`DemoLog`."""
+    """Validate raw rows (dicts of column → value, strings or numbers) into a :class:`DemoLog`.
+
+    >>> log = build_log([{"session": "A", "step": 0, "action": "Stacking(BlueBlock1)"},
+    ...                  {"session": "A", "step": 1, "action": 2}])
+    >>> [TABLETOP.action_ids[a] for a in log.action]
+    [1, 2]
+    >>> build_log([{"session": "A", "step": 0, "action": 99}], path="demo.csv")
+    Traceback (most recent call last):
+    ...
+    optseg.errors.InputError: demo.csv, row 1, column 'action': unknown action 99 (expected a Table I name or a number 1–18)
+    """
     rows = list(rows)
     if not rows:
         raise InputError("the log has no rows", path)

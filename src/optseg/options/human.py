@@ -15,7 +15,11 @@ DEFAULT_MIN_SUPPORT = 2
 
 
 def high_level_label(action_ids) -> str:
-    """Which of Table III's high-level actions (or Destroy) a primitive-number sequence is, else ``other``."""
+    """Which of Table III's high-level actions (or Destroy) a primitive-number sequence is, else ``other``.
+
+    >>> high_level_label([1, 2]), high_level_label((11, 8)), high_level_label([2, 1])
+    ('Stack', 'Exchange', 'other')
+    """
     action_ids = tuple(int(a) for a in action_ids)
     for name, variants in HIGH_LEVEL.items():
         if any(action_ids == ids for ids, _ in variants):

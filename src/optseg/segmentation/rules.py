@@ -33,7 +33,12 @@ def absolute_threshold(model: TransitionModel, measure: str = "ftp") -> float:
 
 def paper_boundaries(model: TransitionModel, sequence, threshold: float | None = None) -> np.ndarray:
     """``out[k]`` is True where a boundary falls between ``sequence[k]`` and ``sequence[k+1]``:
-    ``T_ij < threshold`` (strictly; a transition exactly at the threshold binds)."""
+    ``T_ij < threshold`` (strictly; a transition exactly at the threshold binds).
+
+    >>> model = TransitionModel.fit([[0, 1, 2, 0, 1, 2, 0, 1]], 3)
+    >>> paper_threshold(model), paper_boundaries(model, [0, 1, 2, 0]).tolist()
+    (1.0, [False, False, False])
+    """
     sequence = np.asarray(sequence, dtype=np.int64)
     threshold = paper_threshold(model) if threshold is None else threshold
     return model.forward[sequence[:-1], sequence[1:]] < threshold
@@ -58,7 +63,11 @@ def local_minima(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
 
 
 def cut(sequence, boundaries) -> list[np.ndarray]:
-    """Split ``sequence`` at the boundary flags (``len(boundaries) == len(sequence) - 1``)."""
+    """Split ``sequence`` at the boundary flags (``len(boundaries) == len(sequence) - 1``).
+
+    >>> [part.tolist() for part in cut([1, 2, 10, 9], [False, True, False])]
+    [[1, 2], [10, 9]]
+    """
     sequence = np.asarray(sequence)
     boundaries = np.asarray(boundaries, dtype=bool)
     if len(sequence) == 0:

@@ -13,7 +13,7 @@ import numpy as np
 from .rules import absolute_threshold, below, local_minima, paper_threshold
 from .transitions import MEASURES, TransitionModel, flatten, join_with_marker, within_pairs
 
-RULES = ("paper", "absolute", "relative", "bidirectional", "mdl")
+RULES = ("paper", "absolute", "relative", "bidirectional", "mdl", "mdl-search")
 PAIRED_MEASURES = ("ftp", "btp")   # what the bidirectional rule reads, whatever ``measure`` says
 
 
@@ -96,10 +96,12 @@ class Segmenter:
 
     def fit(self, sequences) -> Segmenter:
         sequences = _checked(sequences)
-        if self.rule == "mdl":
+        if self.rule in ("mdl", "mdl-search"):
+            from .search import refine
             from .selection import shortest
 
             chosen = shortest(self, sequences)
+            chosen = refine(chosen, sequences) if self.rule == "mdl-search" else chosen
             return replace(self, vocabulary=chosen.vocabulary, model=chosen.model, selected=chosen)
         vocabulary = Vocabulary.learn(sequences, self.min_count, self.edge_marker)
         encoded = [vocabulary.encode(seq) for seq in sequences]

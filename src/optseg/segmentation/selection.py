@@ -25,7 +25,7 @@ def candidates(template) -> list:
 
     out = []
     for rule in RULES:
-        if rule == "mdl":
+        if rule.startswith("mdl"):
             continue
         for measure in PAIRED_MEASURES[:1] if rule == "bidirectional" else MEASURES:
             out.append(replace(template, rule=rule, measure=measure, vocabulary=None, model=None, selected=None))

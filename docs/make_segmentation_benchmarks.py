@@ -25,7 +25,7 @@ from optseg.simulate import simulate_test, simulate_training
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "research-data"
 CLASSIC = ("paper", "absolute", "relative")
-NEW = ("bidirectional", "mdl")
+NEW = ("bidirectional", "mdl", "mdl-search")
 
 
 @dataclass(frozen=True)
@@ -66,6 +66,7 @@ def configurations():
             yield rule, measure
     yield "bidirectional", "ftp+btp"
     yield "mdl", "shortest code"
+    yield "mdl-search", "search"
 
 
 def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
@@ -74,6 +75,9 @@ def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
     counts = count(case.test.sequences, segmenter.boundaries(case.test.sequences), case.test.gold)
     if rule == "mdl":
         measure = f"shortest code: {segmenter.selected.rule}, {segmenter.selected.measure}"
+    if rule == "mdl-search":
+        measure = (f"search from {segmenter.selected.rule}, {segmenter.selected.measure}: "
+                   f"{segmenter.selected.moved} pair types set")
     bits = code_length(words(train.sequences, segmenter.boundaries(train.sequences)))
     return {"rule": rule, "measure": measure, "scores": counts.totals(),
             "ci": bootstrap(counts, resamples, seed=0), "bits": bits}
@@ -92,10 +96,12 @@ def page(results, resamples: int, seconds: float) -> str:
            "Counting follows bootphon/wordseg, the defaults of `optseg score`: utterances (recordings, "
            "sessions) are joined by an edge marker, and edges are scored as `wordseg-eval` scores them. "
            f"F-scores with 95% percentile-bootstrap intervals over utterances ({resamples} resamples, seed 0). "
-           "`bidirectional` and `mdl` are our rules (docs/segmentation.md): a strict local dip of forward "
-           "*or* of backward TP; and the rule × measure whose segmentation of the training corpus has the "
-           "shortest two-part code (lexicon + corpus), chosen without gold. Neither has a measure of its "
-           "own; the `mdl` row names the one it chose.", ""]
+           "`bidirectional`, `mdl` and `mdl-search` are our rules (docs/segmentation.md): a strict local dip "
+           "of forward *or* of backward TP; the rule × measure whose segmentation of the training corpus has "
+           "the shortest two-part code (lexicon + corpus), chosen without gold; and that choice refined by a "
+           "local search that cuts or joins every slot of one pair type at a time while the code shrinks. "
+           "None has a measure of its own; the `mdl` row names the one it chose, the `mdl-search` row the "
+           "start and how many pair types the search set.", ""]
     out += ["## Corpora", "", "| corpus | level | utterances | units | gold boundaries | note |", "|---|---|---|---|---|---|"]
     for case, _ in results:
         units = sum(len(s) for s in case.test.sequences)
@@ -127,15 +133,17 @@ def _best_classic(rows) -> dict:
 
 def _new_rule_section(results) -> list[str]:
     out = ["## Our rules against the best classic rule", "",
-           "Both were chosen by reasoning, and tried on these same corpora before being kept "
-           "(docs/segmentation.md says what else was tried), so these are not held-out numbers; reported on "
-           "every corpus, wins and losses alike. The best classic rule is picked with hindsight, per corpus, "
-           "from nine (rule, measure) pairs, which no user can do without gold; `mdl` picks among the same nine "
-           "and `bidirectional`, by the code length alone.", "",
+           "All three were chosen by reasoning; `bidirectional` and `mdl` were tried on these same corpora "
+           "before being kept (docs/segmentation.md says what else was tried), `mdl-search` was fixed before "
+           "its first run and not changed after, but none of these are held-out numbers; reported on every "
+           "corpus, wins and losses alike. The best classic rule is picked with hindsight, per corpus, from "
+           "nine (rule, measure) pairs, which no user can do without gold; `mdl` picks among the same nine "
+           "and `bidirectional`, by the code length alone, and `mdl-search` starts from `mdl`'s choice.", "",
            "| corpus | level | best classic (rule, measure) | its F | bidirectional F [95% CI] | difference "
-           "| mdl's choice | mdl F [95% CI] | difference |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| mdl's choice | mdl F [95% CI] | difference | mdl-search F [95% CI] | difference |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     wins = dict.fromkeys(NEW, 0)
+    over_mdl = 0
     for case, rows in results:
         classic = _best_classic(rows)
         a = classic["scores"]["boundary_noedge"].f1
@@ -147,12 +155,15 @@ def _new_rule_section(results) -> list[str]:
             if rule == "mdl":
                 cells.append(r["measure"].removeprefix("shortest code: "))
             cells += [fmt(r["scores"]["boundary_noedge"], r["ci"]["boundary_noedge"]), f"{b - a:+.3f}"]
+        f1 = {r["rule"]: r["scores"]["boundary_noedge"].f1 for r in rows if r["rule"] in NEW}
+        over_mdl += f1["mdl-search"] > f1["mdl"]
         out.append(f"| {case.name} | {case.level} | {classic['rule']}, {classic['measure']} | {a:.3f} | "
                    + " | ".join(cells) + " |")
     out.append("")
     for rule in NEW:
         out.append(f"`{rule}` scores at least as well as the best classic rule on {wins[rule]} of {len(results)} "
                    f"corpus levels{'' if wins[rule] == len(results) else ', and loses on the others'}.")
+    out.append(f"`mdl-search` scores higher than `mdl` on {over_mdl} of {len(results)} corpus levels.")
     return out + [""] + _code_length_section(results)
 
 
@@ -162,34 +173,37 @@ def _code_length_section(results) -> list[str]:
            "cuts it: the candidate `mdl` keeps (the shortest), the best classic rule by F, and the gold "
            "segmentation (where the training corpus has one).", "",
            "| corpus | level | mdl's choice | its bits | best classic by F | its bits | gold bits "
-           "| gold shorter than every candidate |",
-           "|---|---|---|---|---|---|---|---|"]
+           "| gold shorter than every candidate | after mdl-search | gold shorter than that |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for case, rows in results:
         train = case.train or case.test
         chosen = next(r for r in rows if r["rule"] == "mdl")
+        searched = next(r for r in rows if r["rule"] == "mdl-search")
         classic = _best_classic(rows)
         gold = "—" if train.gold is None else code_length(words(train.sequences, train.gold))
-        shorter = "—" if train.gold is None else ("yes" if gold < chosen["bits"] else "no")
+        shorter = ["—" if train.gold is None else ("yes" if gold < r["bits"] else "no") for r in (chosen, searched)]
         gold = gold if gold == "—" else f"{gold:.0f}"
         out.append(f"| {case.name} | {case.level} | {chosen['measure'].removeprefix('shortest code: ')} | "
                    f"{chosen['bits']:.0f} | {classic['rule']}, {classic['measure']} | {classic['bits']:.0f} | "
-                   f"{gold} | {shorter} |")
+                   f"{gold} | {shorter[0]} | {searched['bits']:.0f} | {shorter[1]} |")
     out += ["", "Where the gold segmentation is shorter than every candidate, the criterion is sound but no "
             "candidate comes near gold, and the nearly-unit segmentation of the paper's threshold (few short "
             "types, used often) describes the corpus more briefly than a relative rule's lexicon of hundreds "
             "of types, many seen once: on a corpus of a few hundred utterances a word seen once costs more to "
             "list than to spell out. Where gold is longer than the chosen candidate, the unigram code itself "
-            "prefers another segmentation than the annotators'.", ""]
+            "prefers another segmentation than the annotators'. `mdl-search` only ever shortens the code of "
+            "its start, so its bits are at most the `mdl` choice's.", ""]
     return out + _size_section(results)
 
 
 def _size_section(results, sizes=(301, 1000, 3000)) -> list[str]:
     """Is corpus size what separates Brent from the small corpora?  The first N Brent utterances, scored
-    alone (no bootstrap): the rule mdl keeps and the best of the nine classic pairs on that prefix."""
+    alone (no bootstrap): the rule mdl keeps, mdl-search, and the best of the nine classic pairs there."""
     brent = next(case.test for case, _ in results if case.name == "Brent br-phono")
     out = ["### The same choice on the first N Brent utterances", "",
-           "| utterances | mdl's choice | mdl F | best classic (rule, measure) | its F | difference |",
-           "|---|---|---|---|---|---|"]
+           "| utterances | mdl's choice | mdl F | mdl-search F | best classic (rule, measure) | its F "
+           "| mdl difference | mdl-search difference |",
+           "|---|---|---|---|---|---|---|---|"]
     for n in (*sizes, len(brent)):
         part = brent.head(n)
         f = {}
@@ -200,9 +214,10 @@ def _size_section(results, sizes=(301, 1000, 3000)) -> list[str]:
             f[rule, measure] = score(part.sequences, seg.boundaries(part.sequences), part.gold)["boundary_noedge"].f1
             if rule == "mdl":
                 chosen = f"{seg.selected.rule}, {seg.selected.measure}"
-        mdl = f.pop(("mdl", "shortest code"))
+        mdl, searched = f.pop(("mdl", "shortest code")), f.pop(("mdl-search", "search"))
         best = max(f, key=f.get)
-        out.append(f"| {n} | {chosen} | {mdl:.3f} | {best[0]}, {best[1]} | {f[best]:.3f} | {mdl - f[best]:+.3f} |")
+        out.append(f"| {n} | {chosen} | {mdl:.3f} | {searched:.3f} | {best[0]}, {best[1]} | {f[best]:.3f} | "
+                   f"{mdl - f[best]:+.3f} | {searched - f[best]:+.3f} |")
     return out + [""]
 
 

@@ -70,7 +70,9 @@ class Segmenter:
     dips may fall on neighbouring pairs, which lets one-unit words through; it reads ftp and btp and
     ignores ``measure``), ``mdl`` (ours: fits every other rule × measure and keeps the one whose
     segmentation of the training sequences has the shortest two-part code, :mod:`.selection`; ``selected``
-    is the kept segmenter, and ``measure`` is ignored).  ``measure``: ``ftp``, ``btp`` or ``mi``.
+    is the kept segmenter, and ``measure`` is ignored), ``mdl-search`` (ours: the ``mdl`` choice, then
+    boundaries moved per pair type while the code shrinks, :mod:`.search`; ``selected`` is the refined
+    segmenter).  ``measure``: ``ftp``, ``btp`` or ``mi``.
     ``edge_marker``: join sequences with a marker, so that sequence edges enter the counts and the
     neighbours of the first and last pairs (the convention of bootphon/wordseg; default off: counts never
     cross a sequence edge).  ``min_count``: pool symbols seen

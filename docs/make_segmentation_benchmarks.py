@@ -71,7 +71,9 @@ def configurations():
 
 def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
     train = case.train or case.test
+    start = time.perf_counter()
     segmenter = Segmenter(rule, "ftp" if rule in NEW else measure, edge_marker=True).fit(train.sequences)
+    seconds = time.perf_counter() - start
     counts = count(case.test.sequences, segmenter.boundaries(case.test.sequences), case.test.gold)
     if rule == "mdl":
         measure = f"shortest code: {segmenter.selected.rule}, {segmenter.selected.measure}"
@@ -80,7 +82,7 @@ def evaluate(case: Case, rule: str, measure: str, resamples: int) -> dict:
                    f"{segmenter.selected.moved} pair types set")
     bits = code_length(words(train.sequences, segmenter.boundaries(train.sequences)))
     return {"rule": rule, "measure": measure, "scores": counts.totals(),
-            "ci": bootstrap(counts, resamples, seed=0), "bits": bits}
+            "ci": bootstrap(counts, resamples, seed=0), "bits": bits, "fit_s": seconds}
 
 
 def fmt(prf, ci=None) -> str:
@@ -164,6 +166,11 @@ def _new_rule_section(results) -> list[str]:
         out.append(f"`{rule}` scores at least as well as the best classic rule on {wins[rule]} of {len(results)} "
                    f"corpus levels{'' if wins[rule] == len(results) else ', and loses on the others'}.")
     out.append(f"`mdl-search` scores higher than `mdl` on {over_mdl} of {len(results)} corpus levels.")
+    case, rows = max(results, key=lambda cr: sum(len(s) for s in (cr[0].train or cr[0].test).sequences))
+    fit = {r["rule"]: r["fit_s"] for r in rows if r["rule"] in ("mdl", "mdl-search")}
+    units = sum(len(s) for s in (case.train or case.test).sequences)
+    out += ["", f"Fitting on the largest training corpus ({case.name}, {units} units) took {fit['mdl-search']:.1f} s "
+            f"for `mdl-search`, of which the `mdl` choice alone takes about {fit['mdl']:.1f} s (one run each)."]
     return out + [""] + _code_length_section(results)
 
 

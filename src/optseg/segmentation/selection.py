@@ -17,6 +17,9 @@ import numpy as np
 END = object()   # the end-of-word mark of the lexicon spelling; no corpus symbol can equal it
 
 
+SELECTING_RULES = ("mdl", "mdl-search")
+
+
 def candidates(template) -> list:
     """Every parameter-free rule the toolkit has, each (rule, measure) once: copies of ``template`` (a
     :class:`~optseg.segmentation.segmenter.Segmenter`) that differ only in rule and measure."""
@@ -25,7 +28,7 @@ def candidates(template) -> list:
 
     out = []
     for rule in RULES:
-        if rule.startswith("mdl"):
+        if rule in SELECTING_RULES:      # rules that choose among the others are not candidates themselves
             continue
         for measure in PAIRED_MEASURES[:1] if rule == "bidirectional" else MEASURES:
             out.append(replace(template, rule=rule, measure=measure, vocabulary=None, model=None, selected=None))

@@ -91,7 +91,8 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
     figures.pooling_plot(curve, out / "pooling_curve.png")
     write_csv(out / "segmentation.csv", segmentation_rows(seg, action_ids))
 
-    options = extract_options(train, models[AGGREGATE], config.min_support)
+    every_option = extract_options(train, models[AGGREGATE], min_support=1)   # each carries its support
+    options = [o for o in every_option if o.support >= config.min_support]
     save_options(options, train.domain, out / "options.json")
     mdp = TabularMDP.from_log(train)
     setup = LearningSetup(mdp, options, LearningParams(), base_seed=config.data_seed)
@@ -113,7 +114,7 @@ def reproduce(out, config: ReproduceConfig = ReproduceConfig()) -> dict:
         "data": _data_summary(train, test),
         "segmentation": _segmentation_summary(seg, curve),
         "options": {"min_support": config.min_support, "count": len(options), "by_label": count_by_label(options),
-                    "support_sweep": {str(k): count_by_label(extract_options(train, models[AGGREGATE], k))
+                    "support_sweep": {str(k): count_by_label([o for o in every_option if o.support >= k])
                                       for k in SUPPORT_SWEEP},
                     "paper_by_label": report.PAPER_OPTION_COUNTS, "mdp_observed_pairs": int(mdp.observed.sum())},
         "learning": learning,
